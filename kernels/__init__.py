@@ -1,0 +1,6 @@
+"""Warp kernels of warpevo: per-world observation, policy, reward, termination and bookkeeping.
+
+Pure Warp, no orchestration: each module holds the kernels of one concern and the host code in
+``warpevo.rollout`` launches them. Every kernel runs one thread per world (or per contact) and
+skips worlds whose episode has ended, so a finished world's return and length freeze.
+"""

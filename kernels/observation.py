@@ -1,0 +1,73 @@
+"""Observation: the layout of PAPER-SPEC.md ("Observation"), clipped to ±5.
+
+``[z − z_initial, sin(angle_to_target), cos(angle_to_target), 0.3·vx, 0.3·vy, 0.3·vz, roll, pitch,
+(2·(q − mid)/(upper − lower), 0.1·qdot) per actuated joint, feet contacts, b1, b2]``, with the velocity
+rotated into the yaw frame and the feet contacts of the previous step (pybullet's order).
+"""
+
+import warp as wp
+
+from .torso import joint_relative_pos, torso_linvel, torso_pos, torso_rpy
+
+OBS_CLIP = wp.constant(5.0)
+
+
+@wp.kernel
+def observe(
+  # Model:
+  root_kind: int,
+  root_offset: wp.vec3,
+  z_initial: float,
+  target: wp.vec2,
+  joint_qposadr: wp.array(dtype=int),
+  joint_dofadr: wp.array(dtype=int),
+  joint_lower: wp.array(dtype=float),
+  joint_upper: wp.array(dtype=float),
+  behaviour_value: float,
+  # Data in:
+  qpos_in: wp.array2d(dtype=float),
+  qvel_in: wp.array2d(dtype=float),
+  # In:
+  feet_contact_in: wp.array2d(dtype=float),
+  behaviour_in: wp.array(dtype=int),
+  done_in: wp.array(dtype=int),
+  # Out:
+  obs_out: wp.array2d(dtype=float),
+):
+  """obs_out: raw observation (nworld, nobs); behaviour_in: 0 or 1 per world (nworld,)."""
+  w = wp.tid()
+  if done_in[w] != 0:
+    return
+  pos = torso_pos(root_kind, root_offset, qpos_in, w)
+  rpy = torso_rpy(root_kind, qpos_in, w)
+  vel = torso_linvel(root_kind, qvel_in, w)
+  yaw = rpy[2]
+  angle_to_target = wp.atan2(target[1] - pos[1], target[0] - pos[0]) - yaw
+  cy = wp.cos(yaw)
+  sy = wp.sin(yaw)
+  o = wp.vector(
+    pos[2] - z_initial,
+    wp.sin(angle_to_target),
+    wp.cos(angle_to_target),
+    0.3 * (cy * vel[0] + sy * vel[1]),
+    0.3 * (-sy * vel[0] + cy * vel[1]),
+    0.3 * vel[2],
+    rpy[0],
+    rpy[1],
+    length=8,
+    dtype=float,
+  )
+  for i in range(8):
+    obs_out[w, i] = wp.clamp(o[i], -OBS_CLIP, OBS_CLIP)
+  njoint = joint_qposadr.shape[0]
+  for j in range(njoint):
+    rel = joint_relative_pos(qpos_in[w, joint_qposadr[j]], joint_lower[j], joint_upper[j])
+    obs_out[w, 8 + 2 * j] = wp.clamp(rel, -OBS_CLIP, OBS_CLIP)
+    obs_out[w, 9 + 2 * j] = wp.clamp(0.1 * qvel_in[w, joint_dofadr[j]], -OBS_CLIP, OBS_CLIP)
+  nfeet = feet_contact_in.shape[1]
+  base = 8 + 2 * njoint
+  for f in range(nfeet):
+    obs_out[w, base + f] = feet_contact_in[w, f]
+  b = behaviour_in[w]
+  obs_out[w, base + nfeet] = wp.where(b == 0, behaviour_value, 0.0)
+  obs_out[w, base + nfeet + 1] = wp.where(b == 1, behaviour_value, 0.0)

@@ -1,0 +1,74 @@
+"""Termination: ends a world's episode and parks its robot so it costs no contacts while frozen.
+
+Reasons (``reason_out``): RUNNING 0, FELL 1 (torso z ≤ z_fall or |pitch| ≥ pitch_limit), TIMEOUT 2 (the step
+limit), NONFINITE 3 (non-finite qpos/qvel or reward), OVERFLOW 4 (an MJWarp capacity overflow in the world).
+A finished world's qpos is set to ``park_qpos`` (the reset pose lifted far above the floor) and its qvel to
+zero, so it generates no contacts that could overflow the buffers the live worlds share.
+"""
+
+import warp as wp
+
+from .torso import torso_pos, torso_rpy
+
+RUNNING = wp.constant(0)
+FELL = wp.constant(1)
+TIMEOUT = wp.constant(2)
+NONFINITE = wp.constant(3)
+OVERFLOW = wp.constant(4)
+
+
+@wp.kernel
+def terminate(
+  # Model:
+  root_kind: int,
+  root_offset: wp.vec3,
+  z_fall: float,
+  pitch_limit: float,
+  max_steps: int,
+  overflow_mask: int,
+  park_qpos: wp.array(dtype=float),
+  # Data in:
+  overflow_in: wp.array(dtype=int),
+  # In:
+  return_in: wp.array(dtype=float),
+  # Data out:
+  qpos_out: wp.array2d(dtype=float),
+  qvel_out: wp.array2d(dtype=float),
+  # Out:
+  length_out: wp.array(dtype=int),
+  reason_out: wp.array(dtype=int),
+  done_out: wp.array(dtype=int),
+  ndone_out: wp.array(dtype=int),
+):
+  """length_out (nworld,) counts live control steps; ndone_out (1,) counts finished worlds."""
+  w = wp.tid()
+  if done_out[w] != 0:
+    return
+  length = length_out[w] + 1
+  length_out[w] = length
+  finite = wp.isfinite(return_in[w])
+  for i in range(qpos_out.shape[1]):
+    finite = finite and wp.isfinite(qpos_out[w, i])
+  for i in range(qvel_out.shape[1]):
+    finite = finite and wp.isfinite(qvel_out[w, i])
+  reason = RUNNING
+  if not finite:
+    reason = NONFINITE
+  elif (overflow_in[w] & overflow_mask) != 0:
+    reason = OVERFLOW
+  else:
+    z = torso_pos(root_kind, root_offset, qpos_out, w)[2]
+    pitch = torso_rpy(root_kind, qpos_out, w)[1]
+    if z <= z_fall or wp.abs(pitch) >= pitch_limit:
+      reason = FELL
+    elif length >= max_steps:
+      reason = TIMEOUT
+  if reason == RUNNING:
+    return
+  reason_out[w] = reason
+  done_out[w] = 1
+  wp.atomic_add(ndone_out, 0, 1)
+  for i in range(qpos_out.shape[1]):
+    qpos_out[w, i] = park_qpos[i]
+  for i in range(qvel_out.shape[1]):
+    qvel_out[w, i] = 0.0

@@ -1,0 +1,181 @@
+"""The typed configuration schema: one dataclass per config group, registered in Hydra's ConfigStore.
+
+Defaults are the study's numbers (PAPER-SPEC.md). conf/ holds the group choices and presets; this module
+holds the types, defaults and meaning of every key, and ``validate`` the checks a type cannot express.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+from dataclasses import dataclass, field
+from typing import Optional
+
+from omegaconf import MISSING
+
+
+@dataclass
+class EnvConfig:
+  name: str = MISSING
+  """Environment: hopper or ant."""
+  max_steps: int = 500
+  """Control steps per episode at most."""
+  reward_variant: str = "paper"
+  """Reward formulas: paper (as the paper states them) or reference_code (as the study's code ran)."""
+  jump_weight: float = 2.0
+  """Hopper behaviour 2: weight of |Δh|/dt (2.0 in the paper; the code used 1.0 for strategy 1 runs)."""
+  reset_noise: float = 0.1
+  """Actuated joints start uniform(−reset_noise, reset_noise) rad around 0."""
+
+
+@dataclass
+class PhysicsConfig:
+  integrator: str = "euler"
+  """MuJoCo integrator: euler, implicitfast or rk4."""
+  solver: str = "newton"
+  """Constraint solver: newton or cg."""
+  cone: str = "pyramidal"
+  """Friction cone: pyramidal or elliptic."""
+  iterations: int = 10
+  """Constraint solver iterations per substep."""
+  ls_iterations: int = 20
+  """Line-search iterations per solver iteration."""
+  timestep: float = 0.004125
+  """Physics substep in seconds (pybullet's)."""
+  substeps: int = 4
+  """Physics substeps per control step (control dt = substeps · timestep = 0.0165 s)."""
+
+
+@dataclass
+class NetworkConfig:
+  type: str = "standard"
+  """standard (tanh hidden layer) or gated (neuro-regulated: half the hidden units gate the other half)."""
+  hidden: int = 50
+  """Hidden units (the study: 50 for the Hopper, 100 for the Ant; set by the env group)."""
+  split: str = "paper"
+  """Gated network only: paper (nhidden/2 gated units) or reference_code ((nin + nhidden)/2 − nin units)."""
+  action_noise: float = 0.01
+  """Std of the Gaussian noise added to the outputs during evaluation."""
+  init_norm_hidden: float = 1.0
+  """L2 norm of each hidden neuron's incoming weights at initialisation."""
+  init_norm_out: float = 0.01
+  """L2 norm of each output neuron's incoming weights at initialisation."""
+
+
+@dataclass
+class StrategyConfig:
+  name: str = MISSING
+  """per_behaviour (strategy 1: one episode per behaviour) or paired (strategy 2: one behaviour per pair)."""
+  post_episodes: int = 4
+  """Episodes of each post-evaluation, on fixed initial conditions, alternating the behaviours."""
+
+
+@dataclass
+class ESConfig:
+  name: str = "openai"
+  """The ES algorithm (OpenAI-ES, Salimans et al. 2017)."""
+  pairs: int = 20
+  """Antithetic pairs per generation (2·pairs perturbed evaluations)."""
+  sigma: float = 0.02
+  """Perturbation std."""
+  lr: float = 0.01
+  """Adam stepsize."""
+  beta1: float = 0.9
+  beta2: float = 0.999
+  epsilon: float = 1e-8
+  weight_decay: float = 0.005
+  """Added to the update direction as weight_decay·θ."""
+  normalizer_fraction: float = 0.01
+  """Fraction of episodes whose observations update the normaliser (the study: ~1%)."""
+  normalizer_all: bool = False
+  """Use every episode's observations for the normaliser instead of a sampled fraction."""
+  normalizer_var_floor: float = 0.01
+  """Floor of the normaliser's variance."""
+
+
+@dataclass
+class RolloutConfig:
+  check_every: int = 50
+  """Control steps between checks whether every world has finished (one host sync each)."""
+  graph: bool = True
+  """Capture the control steps as a CUDA graph (CUDA only)."""
+
+
+@dataclass
+class Config:
+  env: EnvConfig = field(default_factory=EnvConfig)
+  physics: PhysicsConfig = field(default_factory=PhysicsConfig)
+  network: NetworkConfig = field(default_factory=NetworkConfig)
+  strategy: StrategyConfig = field(default_factory=StrategyConfig)
+  es: ESConfig = field(default_factory=ESConfig)
+  rollout: RolloutConfig = field(default_factory=RolloutConfig)
+  seed: int = 1
+  """Seed of the first replication; replication k uses seed + k."""
+  replications: int = 1
+  """Independent ES runs evaluated side by side in one MJWarp batch."""
+  device: str = "auto"
+  """auto (CUDA when present), cpu or cuda:N."""
+  budget_steps: int = 50_000_000
+  """Stop at the first generation boundary past this many live episode steps (per replication)."""
+  max_generations: Optional[int] = None
+  """Also stop after this many generations."""
+  quiet: bool = False
+  """No per-generation progress lines."""
+
+
+NETWORK_TYPES = ("standard", "gated")
+GATED_SPLITS = ("paper", "reference_code")
+STRATEGIES = ("per_behaviour", "paired")
+
+
+def _check(ok: bool, message: str) -> None:
+  if not ok:
+    raise ValueError(message)
+
+
+def validate(cfg: Config) -> None:
+  """Checks of values a type cannot express; raises ValueError naming the value and the valid range."""
+  from .envs import ENVS, REWARD_VARIANTS
+
+  _check(cfg.env.name in ENVS, f"unknown env {cfg.env.name!r}; valid choices: {', '.join(ENVS)}")
+  _check(
+    cfg.env.reward_variant in REWARD_VARIANTS,
+    f"unknown env.reward_variant {cfg.env.reward_variant!r}; valid choices: {', '.join(REWARD_VARIANTS)}",
+  )
+  _check(cfg.network.type in NETWORK_TYPES, f"unknown network {cfg.network.type!r}; valid choices: {', '.join(NETWORK_TYPES)}")
+  _check(cfg.network.split in GATED_SPLITS, f"unknown network.split {cfg.network.split!r}; valid choices: {', '.join(GATED_SPLITS)}")
+  _check(cfg.strategy.name in STRATEGIES, f"unknown strategy {cfg.strategy.name!r}; valid choices: {', '.join(STRATEGIES)}")
+  positive = {
+    "env.max_steps": cfg.env.max_steps,
+    "physics.timestep": cfg.physics.timestep,
+    "physics.substeps": cfg.physics.substeps,
+    "physics.iterations": cfg.physics.iterations,
+    "physics.ls_iterations": cfg.physics.ls_iterations,
+    "network.hidden": cfg.network.hidden,
+    "strategy.post_episodes": cfg.strategy.post_episodes,
+    "es.pairs": cfg.es.pairs,
+    "es.sigma": cfg.es.sigma,
+    "es.lr": cfg.es.lr,
+    "es.epsilon": cfg.es.epsilon,
+    "rollout.check_every": cfg.rollout.check_every,
+    "replications": cfg.replications,
+    "budget_steps": cfg.budget_steps,
+  }
+  for key, value in positive.items():
+    _check(value > 0, f"{key}={value} must be > 0")
+  _check(cfg.max_generations is None or cfg.max_generations > 0, f"max_generations={cfg.max_generations} must be > 0")
+  _check(0 <= cfg.es.beta1 < 1 and 0 <= cfg.es.beta2 < 1, f"es.beta1={cfg.es.beta1}, es.beta2={cfg.es.beta2} must be in [0, 1)")
+  _check(0 < cfg.es.normalizer_fraction <= 1, f"es.normalizer_fraction={cfg.es.normalizer_fraction} must be in (0, 1]")
+  _check(cfg.es.weight_decay >= 0, f"es.weight_decay={cfg.es.weight_decay} must be >= 0")
+  _check(cfg.env.reset_noise >= 0, f"env.reset_noise={cfg.env.reset_noise} must be >= 0")
+  _check(cfg.network.action_noise >= 0, f"network.action_noise={cfg.network.action_noise} must be >= 0")
+
+
+def register() -> None:
+  """Registers the schema as ``config_schema`` for conf/config.yaml's defaults list."""
+  from hydra.core.config_store import ConfigStore
+
+  ConfigStore.instance().store(name="config_schema", node=Config)
+
+
+def to_dict(cfg: Config) -> dict:
+  return dataclasses.asdict(cfg)

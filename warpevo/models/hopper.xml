@@ -1,0 +1,38 @@
+<!-- warpevo Hopper: pybullet's HopperBulletEnv rebuilt in MuJoCo (PAPER-SPEC.md, "Environments").
+     Capsules of density 1000 (15.82 kg in total), joint damping 0, ground friction 0.8,
+     torque = 75 N·m · clip(action, -1, 1) (pybullet power 0.75 · 100), 4 substeps of 0.004125 s. -->
+<mujoco model="hopper">
+  <compiler angle="degree" inertiafromgeom="true"/>
+  <option timestep="0.004125" gravity="0 0 -9.8"/>
+  <default>
+    <joint damping="0" armature="0" limited="true"/>
+    <geom type="capsule" density="1000" friction="0.8 0.1 0.1" contype="1" conaffinity="0" condim="3"/>
+    <motor ctrllimited="true" ctrlrange="-1 1" gear="75"/>
+  </default>
+  <worldbody>
+    <geom name="floor" type="plane" size="0 0 0.05" pos="0 0 0" contype="0" conaffinity="1"/>
+    <body name="torso" pos="0 0 1.25">
+      <joint name="rootx" type="slide" axis="1 0 0" limited="false"/>
+      <joint name="rootz" type="slide" axis="0 0 1" limited="false"/>
+      <joint name="rooty" type="hinge" axis="0 1 0" limited="false"/>
+      <geom name="torso_geom" fromto="0 0 0.2 0 0 -0.2" size="0.05"/>
+      <body name="thigh" pos="0 0 -0.2">
+        <joint name="thigh_joint" type="hinge" axis="0 -1 0" range="-150 0"/>
+        <geom name="thigh_geom" fromto="0 0 0 0 0 -0.45" size="0.05"/>
+        <body name="leg" pos="0 0 -0.45">
+          <joint name="leg_joint" type="hinge" axis="0 -1 0" range="-150 0"/>
+          <geom name="leg_geom" fromto="0 0 0 0 0 -0.5" size="0.04"/>
+          <body name="foot" pos="0 0 -0.5">
+            <joint name="foot_joint" type="hinge" axis="0 -1 0" range="-45 45"/>
+            <geom name="foot_geom" fromto="-0.13 0 0 0.26 0 0" size="0.06"/>
+          </body>
+        </body>
+      </body>
+    </body>
+  </worldbody>
+  <actuator>
+    <motor name="thigh" joint="thigh_joint"/>
+    <motor name="leg" joint="leg_joint"/>
+    <motor name="foot" joint="foot_joint"/>
+  </actuator>
+</mujoco>

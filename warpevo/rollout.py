@@ -1,0 +1,283 @@
+"""Batched episodes: nworld policies, each in its own MJWarp world, evaluated for up to max_steps.
+
+One control step is ``accumulate_obs → policy_forward → substeps × mjw.step → observe → reward →
+terminate → feet_contact``: Warp launches only, no host sync. On CUDA ``check_every`` control steps are
+captured once as a graph and replayed; between replays the host reads one integer (how many worlds are
+done) and stops once all are. On the CPU the same launches run eagerly.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+
+import mujoco
+import mujoco_warp as mjw
+import numpy as np
+import warp as wp
+
+from warpevo.kernels import contacts, obs_stats, observation, policy, reset, reward, termination
+
+from . import physics
+from .config import EnvConfig, PhysicsConfig, RolloutConfig
+from .envs import BEHAVIOUR_VALUE, BEHAVIOURS, EnvSpec, reward_weights
+from .network import NetworkSpec
+
+# MJWarp overflow bits that mean a capacity was exceeded (its results are then wrong, not just inexact).
+OVERFLOW_MASK = int(
+  mjw.OverflowType.NEFC | mjw.OverflowType.NJMAX_NNZ | mjw.OverflowType.BROADPHASE | mjw.OverflowType.NARROWPHASE | mjw.OverflowType.CCD
+)
+REASONS = ("running", "fell", "timeout", "nonfinite", "overflow")
+
+
+@dataclasses.dataclass
+class RolloutResult:
+  """Per-world outcome of one batch of episodes; arrays are (nworld,) unless noted."""
+
+  returns: np.ndarray  # float64; sum of rewards over live steps
+  lengths: np.ndarray  # int; live control steps
+  reasons: np.ndarray  # int; index into REASONS
+  term_sums: np.ndarray  # (nworld, nterm) episode sums of every reward term, unweighted
+  overflow: np.ndarray  # int; MJWarp overflow bits (masked by OVERFLOW_MASK)
+  obs_sum: np.ndarray  # (nworld, nobs) float64; sums of the raw observations acted on (collecting worlds)
+  obs_sumsq: np.ndarray  # (nworld, nobs) float64
+  obs_count: np.ndarray  # int; observations summed
+
+  @property
+  def failed(self) -> np.ndarray:
+    """Episodes whose return is not to be trusted (non-finite state or a buffer overflow)."""
+    return (self.reasons == REASONS.index("nonfinite")) | (self.reasons == REASONS.index("overflow"))
+
+
+@dataclasses.dataclass(frozen=True)
+class EnvLayout:
+  """What the kernels need to know of a model, read off the compiled MuJoCo model."""
+
+  nobs: int
+  nact: int
+  nfeet: int
+  dt: float
+  root_offset: tuple[float, float, float]
+  z_initial: float
+  joint_qposadr: np.ndarray
+  joint_dofadr: np.ndarray
+  joint_lower: np.ndarray
+  joint_upper: np.ndarray
+  geom_foot: np.ndarray
+  floor_geom: int
+  park_qpos: np.ndarray
+
+  @staticmethod
+  def read(env: EnvSpec, mjm: mujoco.MjModel, substeps: int) -> "EnvLayout":
+    joints = mjm.actuator_trnid[:, 0]
+    torso = mujoco.mj_name2id(mjm, mujoco.mjtObj.mjOBJ_BODY, env.torso)
+    root_offset = tuple(float(v) for v in mjm.body_pos[torso]) if env.root_kind == 0 else (0.0, 0.0, 0.0)
+    geom_foot = np.full(mjm.ngeom, -1, dtype=np.int32)
+    for i, name in enumerate(env.feet):
+      geom_foot[mujoco.mj_name2id(mjm, mujoco.mjtObj.mjOBJ_GEOM, name)] = i
+    # Parked worlds hang far above the floor: root z is qpos[1] (planar) or qpos[2] (free).
+    park = mjm.qpos0.copy()
+    park[1 if env.root_kind == 0 else 2] += 1.0e4
+    return EnvLayout(
+      nobs=8 + 2 * len(joints) + len(env.feet) + BEHAVIOURS,
+      nact=mjm.nu,
+      nfeet=len(env.feet),
+      dt=substeps * float(mjm.opt.timestep),
+      root_offset=root_offset,
+      z_initial=float(mjm.body_pos[torso][2]) if env.root_kind == 0 else float(mjm.qpos0[2]),
+      joint_qposadr=mjm.jnt_qposadr[joints].astype(np.int32),
+      joint_dofadr=mjm.jnt_dofadr[joints].astype(np.int32),
+      joint_lower=mjm.jnt_range[joints, 0].astype(np.float32),
+      joint_upper=mjm.jnt_range[joints, 1].astype(np.float32),
+      geom_foot=geom_foot,
+      floor_geom=physics.floor_geom(mjm),
+      park_qpos=park.astype(np.float32),
+    )
+
+
+class Rollout:
+  """Evaluates nworld parameter rows at once on one device; reusable across generations."""
+
+  def __init__(
+    self,
+    env: EnvSpec,
+    env_cfg: EnvConfig,
+    physics_cfg: PhysicsConfig,
+    net: NetworkSpec,
+    nworld: int,
+    device: str,
+    rollout_cfg: RolloutConfig | None = None,
+    ngroup: int = 1,
+    nconmax: int | None = None,
+  ):
+    self.env, self.env_cfg, self.net = env, env_cfg, net
+    self.nworld, self.ngroup, self.device = nworld, ngroup, device
+    self.rollout_cfg = rollout_cfg or RolloutConfig()
+    self.substeps = physics_cfg.substeps
+    self.mjm = physics.load_model(env, physics_cfg)
+    self.layout = EnvLayout.read(env, self.mjm, physics_cfg.substeps)
+    if net.nin != self.layout.nobs or net.nout != self.layout.nact:
+      raise ValueError(f"network {net.nin}→{net.nout} does not fit {env.name} ({self.layout.nobs} obs, {self.layout.nact} actions)")
+    self.weights = reward_weights(env, env_cfg.reward_variant, self.layout.dt, env_cfg.jump_weight)
+    ncon, njmax = physics.contact_capacity(self.mjm)
+    self.nconmax = ncon if nconmax is None else nconmax
+    L, n = self.layout, nworld
+    with wp.ScopedDevice(device):
+      self.m = mjw.put_model(self.mjm)
+      self.m.opt.warn_overflow = 0  # overflows are read per world from d.overflow, not printed
+      self.d = mjw.make_data(self.mjm, nworld=n, nconmax=self.nconmax, njmax=njmax)
+      f32, i32, f64 = wp.float32, wp.int32, wp.float64
+      self.params = wp.zeros((n, net.nparam), dtype=f32)
+      self.obs = wp.zeros((n, L.nobs), dtype=f32)
+      self.hidden = wp.zeros((n, net.nhidden), dtype=f32)
+      self.norm_mean = wp.zeros((ngroup, L.nobs), dtype=f32)
+      self.norm_std = wp.ones((ngroup, L.nobs), dtype=f32)
+      self.world_group = wp.zeros(n, dtype=i32)
+      self.behaviour = wp.zeros(n, dtype=i32)
+      self.reset_seed = wp.zeros(n, dtype=i32)
+      self.noise_seed = wp.zeros(n, dtype=i32)
+      self.collect = wp.zeros(n, dtype=i32)
+      self.feet = wp.zeros((n, max(L.nfeet, 1)), dtype=f32)
+      self.track = wp.zeros(n, dtype=wp.vec4)
+      self.returns = wp.zeros(n, dtype=f32)
+      self.term_sums = wp.zeros((n, len(env.terms)), dtype=f32)
+      self.lengths = wp.zeros(n, dtype=i32)
+      self.reasons = wp.zeros(n, dtype=i32)
+      self.done = wp.zeros(n, dtype=i32)
+      self.ndone = wp.zeros(1, dtype=i32)
+      self.obs_sum = wp.zeros((n, L.nobs), dtype=f64)
+      self.obs_sumsq = wp.zeros((n, L.nobs), dtype=f64)
+      self.obs_count = wp.zeros(n, dtype=i32)
+      self.weights_wp = wp.array(self.weights.astype(np.float32), dtype=f32)
+      self.qpos0 = wp.array(self.mjm.qpos0.astype(np.float32), dtype=f32)
+      self.park_qpos = wp.array(L.park_qpos, dtype=f32)
+      self.joint_qposadr = wp.array(L.joint_qposadr, dtype=i32)
+      self.joint_dofadr = wp.array(L.joint_dofadr, dtype=i32)
+      self.joint_lower = wp.array(L.joint_lower, dtype=f32)
+      self.joint_upper = wp.array(L.joint_upper, dtype=f32)
+      self.geom_foot = wp.array(L.geom_foot, dtype=i32)
+    self.chunk = min(self.rollout_cfg.check_every, env_cfg.max_steps)
+    self.use_graph = self.rollout_cfg.graph and wp.get_device(device).is_cuda
+    self._graph = None
+
+  # -- launches -----------------------------------------------------------------------------------
+  def _launch(self, kernel, dim, inputs):
+    wp.launch(kernel, dim=dim, inputs=inputs, device=self.device)
+
+  def _reset(self) -> None:
+    L, env, n = self.layout, self.env, self.nworld
+    mjw.reset_data(self.m, self.d)
+    for a in (self.returns, self.term_sums, self.lengths, self.reasons, self.done, self.ndone, self.feet):
+      a.zero_()
+    for a in (self.obs_sum, self.obs_sumsq, self.obs_count):
+      a.zero_()
+    self._launch(
+      reset.reset_worlds,
+      n,
+      [env.root_kind, wp.vec3(*L.root_offset), L.z_initial, wp.vec2(*env.target), self.env_cfg.reset_noise, self.qpos0, self.joint_qposadr, self.reset_seed, self.d.qpos, self.d.qvel, self.track],
+    )
+    self._observe()
+
+  def _observe(self) -> None:
+    L, env = self.layout, self.env
+    self._launch(
+      observation.observe,
+      self.nworld,
+      [env.root_kind, wp.vec3(*L.root_offset), L.z_initial, wp.vec2(*env.target), self.joint_qposadr, self.joint_dofadr, self.joint_lower, self.joint_upper, BEHAVIOUR_VALUE, self.d.qpos, self.d.qvel, self.feet, self.behaviour, self.done, self.obs],
+    )
+
+  def _act(self) -> None:
+    n, net = self.nworld, self.net
+    self._launch(obs_stats.accumulate_obs, n, [self.obs, self.collect, self.done, self.obs_sum, self.obs_sumsq, self.obs_count])
+    self._launch(
+      policy.policy_forward,
+      n,
+      [net.nhidden, net.ngated, self.noise_std, self.params, self.obs, self.norm_mean, self.norm_std, self.world_group, self.noise_seed, self.lengths, self.done, self.hidden, self.d.ctrl],
+    )
+
+  def _after_physics(self) -> None:
+    L, env, n = self.layout, self.env, self.nworld
+    self._observe()
+    self._launch(
+      reward.reward,
+      n,
+      [env.reward_kind, env.root_kind, wp.vec3(*L.root_offset), L.z_initial, wp.vec2(*env.target), L.dt, self.joint_qposadr, self.joint_lower, self.joint_upper, self.weights_wp, self.d.qpos, self.d.ctrl, self.behaviour, self.done, self.track, self.returns, self.term_sums],
+    )
+    self._launch(
+      termination.terminate,
+      n,
+      [env.root_kind, wp.vec3(*L.root_offset), env.z_fall, min(env.pitch_limit, 1.0e30), self.env_cfg.max_steps, OVERFLOW_MASK, self.park_qpos, self.d.overflow, self.returns, self.d.qpos, self.d.qvel, self.lengths, self.reasons, self.done, self.ndone],
+    )
+    self.feet.zero_()
+    self._launch(contacts.feet_contact, self.d.naconmax, [L.floor_geom, self.geom_foot, self.d.nacon, self.d.contact.geom, self.d.contact.worldid, self.done, self.feet])
+
+  def control_step(self) -> None:
+    """One control step of every world (launches only)."""
+    self._act()
+    for _ in range(self.substeps):
+      mjw.step(self.m, self.d)
+    self._after_physics()
+
+  def _chunk(self) -> None:
+    for _ in range(self.chunk):
+      self.control_step()
+
+  def _run_chunk(self) -> None:
+    if not self.use_graph:
+      with wp.ScopedDevice(self.device):
+        self._chunk()
+      return
+    if self._graph is None:
+      with wp.ScopedDevice(self.device):
+        with wp.ScopedCapture() as capture:
+          self._chunk()
+      self._graph = capture.graph
+    wp.capture_launch(self._graph)
+
+  # -- the public call ----------------------------------------------------------------------------
+  def evaluate(
+    self,
+    params: np.ndarray,
+    behaviour: np.ndarray,
+    reset_seed: np.ndarray,
+    noise_seed: np.ndarray,
+    world_group: np.ndarray | None = None,
+    norm_mean: np.ndarray | None = None,
+    norm_std: np.ndarray | None = None,
+    collect: np.ndarray | None = None,
+    action_noise: float = 0.0,
+  ) -> RolloutResult:
+    """Runs one episode in every world. params (nworld, nparam); behaviour, reset_seed, noise_seed,
+    world_group, collect (nworld,); norm_mean/std (ngroup, nobs), identity when None."""
+    n, L = self.nworld, self.layout
+    if params.shape != (n, self.net.nparam):
+      raise ValueError(f"params has shape {params.shape}; expected {(n, self.net.nparam)}")
+    if self._graph is not None and action_noise != self.noise_std:
+      self._graph = None  # the noise std is baked into the captured launches
+    self.noise_std = float(action_noise)
+    zeros = np.zeros(n, dtype=np.int32)
+    self.params.assign(params.astype(np.float32))
+    self.behaviour.assign(np.asarray(behaviour, dtype=np.int32))
+    self.reset_seed.assign(np.asarray(reset_seed, dtype=np.int32))
+    self.noise_seed.assign(np.asarray(noise_seed, dtype=np.int32))
+    self.world_group.assign(zeros if world_group is None else np.asarray(world_group, dtype=np.int32))
+    self.collect.assign(zeros if collect is None else np.asarray(collect, dtype=np.int32))
+    self.norm_mean.assign(np.zeros((self.ngroup, L.nobs), np.float32) if norm_mean is None else norm_mean.astype(np.float32))
+    self.norm_std.assign(np.ones((self.ngroup, L.nobs), np.float32) if norm_std is None else norm_std.astype(np.float32))
+    with wp.ScopedDevice(self.device):
+      self._reset()
+    steps = 0
+    while steps < self.env_cfg.max_steps:
+      self._run_chunk()
+      steps += self.chunk
+      if int(self.ndone.numpy()[0]) >= n:
+        break
+    return RolloutResult(
+      returns=self.returns.numpy().astype(np.float64),
+      lengths=self.lengths.numpy(),
+      reasons=self.reasons.numpy(),
+      term_sums=self.term_sums.numpy().astype(np.float64),
+      overflow=self.d.overflow.numpy() & OVERFLOW_MASK,
+      obs_sum=self.obs_sum.numpy(),
+      obs_sumsq=self.obs_sumsq.numpy(),
+      obs_count=self.obs_count.numpy(),
+    )
