@@ -120,6 +120,8 @@ class Config:
   """Also stop after this many generations."""
   quiet: bool = False
   """No per-generation progress lines."""
+  checkpoint_every: int = 10
+  """Generations between checkpoints in the log (and one at the end)."""
 
 
 NETWORK_TYPES = ("standard", "gated")
@@ -158,6 +160,7 @@ def validate(cfg: Config) -> None:
     "es.epsilon": cfg.es.epsilon,
     "rollout.check_every": cfg.rollout.check_every,
     "replications": cfg.replications,
+    "checkpoint_every": cfg.checkpoint_every,
     "budget_steps": cfg.budget_steps,
   }
   for key, value in positive.items():

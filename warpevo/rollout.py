@@ -21,6 +21,7 @@ from . import physics
 from .config import EnvConfig, PhysicsConfig, RolloutConfig
 from .envs import BEHAVIOUR_VALUE, BEHAVIOURS, EnvSpec, reward_weights
 from .network import NetworkSpec
+from .device import resolve as _resolve  # noqa: F401  (importing it configures Warp's logging)
 
 # MJWarp overflow bits that mean a capacity was exceeded (its results are then wrong, not just inexact).
 OVERFLOW_MASK = int(
@@ -136,6 +137,7 @@ class Rollout:
       self.reset_seed = wp.zeros(n, dtype=i32)
       self.noise_seed = wp.zeros(n, dtype=i32)
       self.collect = wp.zeros(n, dtype=i32)
+      self.active = wp.zeros(n, dtype=i32)
       self.feet = wp.zeros((n, max(L.nfeet, 1)), dtype=f32)
       self.track = wp.zeros(n, dtype=wp.vec4)
       self.returns = wp.zeros(n, dtype=f32)
@@ -173,7 +175,7 @@ class Rollout:
     self._launch(
       reset.reset_worlds,
       n,
-      [env.root_kind, wp.vec3(*L.root_offset), L.z_initial, wp.vec2(*env.target), self.env_cfg.reset_noise, self.qpos0, self.joint_qposadr, self.reset_seed, self.d.qpos, self.d.qvel, self.track],
+      [env.root_kind, wp.vec3(*L.root_offset), L.z_initial, wp.vec2(*env.target), self.env_cfg.reset_noise, self.qpos0, self.joint_qposadr, self.park_qpos, self.reset_seed, self.active, self.d.qpos, self.d.qvel, self.track, self.done, self.ndone],
     )
     self._observe()
 
@@ -244,10 +246,12 @@ class Rollout:
     norm_mean: np.ndarray | None = None,
     norm_std: np.ndarray | None = None,
     collect: np.ndarray | None = None,
+    active: np.ndarray | None = None,
     action_noise: float = 0.0,
   ) -> RolloutResult:
-    """Runs one episode in every world. params (nworld, nparam); behaviour, reset_seed, noise_seed,
-    world_group, collect (nworld,); norm_mean/std (ngroup, nobs), identity when None."""
+    """Runs one episode in every active world. params (nworld, nparam); behaviour, reset_seed, noise_seed,
+    world_group, collect, active (nworld,); norm_mean/std (ngroup, nobs), identity when None. Inactive
+    worlds report length 0 and return 0."""
     n, L = self.nworld, self.layout
     if params.shape != (n, self.net.nparam):
       raise ValueError(f"params has shape {params.shape}; expected {(n, self.net.nparam)}")
@@ -261,6 +265,7 @@ class Rollout:
     self.noise_seed.assign(np.asarray(noise_seed, dtype=np.int32))
     self.world_group.assign(zeros if world_group is None else np.asarray(world_group, dtype=np.int32))
     self.collect.assign(zeros if collect is None else np.asarray(collect, dtype=np.int32))
+    self.active.assign(np.ones(n, np.int32) if active is None else np.asarray(active, dtype=np.int32))
     self.norm_mean.assign(np.zeros((self.ngroup, L.nobs), np.float32) if norm_mean is None else norm_mean.astype(np.float32))
     self.norm_std.assign(np.ones((self.ngroup, L.nobs), np.float32) if norm_std is None else norm_std.astype(np.float32))
     with wp.ScopedDevice(self.device):

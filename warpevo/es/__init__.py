@@ -1,0 +1,1 @@
+"""Evolution strategies (numpy). Fitness is maximised throughout."""

@@ -1,0 +1,7 @@
+# @package _global_
+# Ant: walk 45° left (behaviour 1) vs 45° right (behaviour 2); 30 inputs, 100 hidden, 8 outputs.
+env:
+  name: ant
+network:
+  hidden: 100
+budget_steps: 100000000

@@ -1,0 +1,2 @@
+# Feed-forward, one tanh hidden layer, linear outputs.
+type: standard

@@ -1,0 +1,3 @@
+# Strategy 1: one episode per behaviour per individual; fitness = their mean.
+name: per_behaviour
+post_episodes: 4

@@ -1,0 +1,5 @@
+"""``python -m warpevo`` is ``warpevo-train``."""
+
+from .train import main
+
+main()

@@ -1,0 +1,90 @@
+"""Command-line checks before Hydra runs: a bad override becomes one line naming the bad value and the
+valid choices (exit 2), and no run directory is created for it."""
+
+from __future__ import annotations
+
+import dataclasses
+import typing
+from importlib import resources
+from pathlib import Path
+
+CONF_DIR = str(resources.files("warpevo.conf"))
+GROUPS = ("env", "network", "strategy", "es", "experiment")
+
+
+class UsageError(ValueError):
+  """A bad command line; its message is the one line shown to the user."""
+
+
+def choices(group: str) -> list[str]:
+  return sorted(p.stem for p in Path(CONF_DIR, group).glob("*.yaml"))
+
+
+def _schema_keys(cls, prefix: str = "") -> set[str]:
+  keys = set()
+  hints = typing.get_type_hints(cls)
+  for f in dataclasses.fields(cls):
+    keys.add(prefix + f.name)
+    if dataclasses.is_dataclass(hints[f.name]):
+      keys |= _schema_keys(hints[f.name], prefix + f.name + ".")
+  return keys
+
+
+def _first_line(e: BaseException) -> str:
+  """One line from an exception and its cause (Hydra wraps OmegaConf's type errors)."""
+  parts = []
+  while e is not None:
+    lines = [ln.strip() for ln in str(e).splitlines() if ln.strip()]
+    if lines:
+      parts.append(lines[0])
+    e = e.__cause__
+  return ": ".join(parts) or "invalid override"
+
+
+def check_overrides(args: list[str]) -> None:
+  """Raises UsageError for an unknown group choice, an unknown key, a value of the wrong type or out of
+  range, or an unknown device: every value of every sweep is checked."""
+  from hydra import compose, initialize_config_dir
+  from hydra.core.global_hydra import GlobalHydra
+  from hydra.core.override_parser.overrides_parser import OverridesParser
+  from omegaconf import OmegaConf
+
+  from .config import Config, register, validate
+  from .device import resolve
+
+  try:
+    overrides = OverridesParser.create().parse_overrides([a for a in args if not a.startswith("-")])
+  except Exception as e:  # Hydra's grammar errors
+    raise UsageError(_first_line(e)) from None
+  keys = _schema_keys(Config)
+  cases: list[tuple[str, list[str]]] = []
+  for o in overrides:
+    key = o.key_or_group
+    if key == "hydra" or key.startswith("hydra."):
+      continue
+    values = list(o.sweep_string_iterator()) if o.is_sweep_override() else [o.get_value_element_as_str()]
+    if key in GROUPS:
+      for v in values:
+        if v not in choices(key):
+          raise UsageError(f"unknown {key} {v!r}; valid choices: {', '.join(choices(key))}")
+    elif key not in keys:
+      parent = key.rpartition(".")[0]
+      while parent and parent not in keys:
+        parent = parent.rpartition(".")[0]
+      near = sorted(k for k in keys | set(GROUPS) if k.rpartition(".")[0] == parent)
+      raise UsageError(f"unknown key {key!r}; valid keys{' under ' + parent if parent else ''}: {', '.join(near)}")
+    cases.append((o.input_line, values))
+  fixed = [line for line, values in cases if len(values) == 1]
+  register()
+  GlobalHydra.instance().clear()
+  with initialize_config_dir(config_dir=CONF_DIR, version_base="1.3"):
+    for line, values in cases:
+      key = line.split("=", 1)[0].lstrip("+~")
+      for v in values:
+        try:
+          cfg = OmegaConf.to_object(compose("config", [f for f in fixed if f != line] + [f"{key}={v}"]))
+          validate(cfg)
+          resolve(cfg.device)
+        except Exception as e:
+          raise UsageError(_first_line(e)) from None
+  GlobalHydra.instance().clear()

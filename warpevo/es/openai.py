@@ -1,0 +1,57 @@
+"""OpenAI-ES (Salimans et al. 2017) as the study ran it in evorobotpy (PAPER-SPEC.md, "OpenAI-ES").
+
+``ask`` draws B antithetic pairs; the 2B candidates are interleaved ``[θ+σε_0, θ−σε_0, θ+σε_1, …]``.
+``tell`` turns their fitnesses into centered ranks u, pair weights w_b = u(+b) − u(−b), the gradient
+g = Σ_b w_b·ε_b / (2B) (no division by σ), the direction −g + λ·θ (weight decay λ), and one Adam step
+θ ← θ − a·m/(√v + ε) with a = lr·√(1 − β2^t)/(1 − β1^t).
+"""
+
+from __future__ import annotations
+
+import dataclasses
+
+import numpy as np
+
+from ..config import ESConfig
+from .shaping import centered_ranks
+
+
+@dataclasses.dataclass
+class ESState:
+  """Everything the ES carries between generations (a checkpoint is this state)."""
+
+  theta: np.ndarray  # the centroid (nparam,)
+  m: np.ndarray  # Adam first moment
+  v: np.ndarray  # Adam second moment
+  t: int = 0  # Adam steps taken
+
+  @staticmethod
+  def init(theta: np.ndarray) -> "ESState":
+    return ESState(theta=theta.astype(np.float64).copy(), m=np.zeros_like(theta, np.float64), v=np.zeros_like(theta, np.float64))
+
+
+def ask(state: ESState, rng: np.random.Generator, cfg: ESConfig) -> tuple[np.ndarray, np.ndarray]:
+  """(eps (B, nparam), candidates (2B, nparam)) with candidates interleaved +, −."""
+  eps = rng.standard_normal((cfg.pairs, state.theta.size))
+  candidates = np.empty((2 * cfg.pairs, state.theta.size))
+  candidates[0::2] = state.theta + cfg.sigma * eps
+  candidates[1::2] = state.theta - cfg.sigma * eps
+  return eps, candidates
+
+
+def gradient(eps: np.ndarray, fitness: np.ndarray) -> np.ndarray:
+  """The ascent direction g from the interleaved candidates' fitness (NaN ranks last)."""
+  u = centered_ranks(fitness)
+  weights = u[0::2] - u[1::2]
+  return weights @ eps / fitness.size
+
+
+def tell(state: ESState, eps: np.ndarray, fitness: np.ndarray, cfg: ESConfig) -> ESState:
+  """The next state after one Adam step along −g + weight_decay·θ."""
+  direction = -gradient(eps, fitness) + cfg.weight_decay * state.theta
+  t = state.t + 1
+  m = cfg.beta1 * state.m + (1.0 - cfg.beta1) * direction
+  v = cfg.beta2 * state.v + (1.0 - cfg.beta2) * direction * direction
+  a = cfg.lr * np.sqrt(1.0 - cfg.beta2**t) / (1.0 - cfg.beta1**t)
+  theta = state.theta - a * m / (np.sqrt(v) + cfg.epsilon)
+  return ESState(theta=theta, m=m, v=v, t=t)

@@ -1,0 +1,1 @@
+"""Run logs: one MCAP file per replication, JSON messages with JSON-schema channels (see schemas)."""

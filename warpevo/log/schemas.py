@@ -1,0 +1,83 @@
+"""The MCAP channels of a warpevo run and their JSON schemas, versioned here and nowhere else.
+
+Every message is JSON (message encoding ``json``) on a channel whose schema (encoding ``jsonschema``) is
+named ``warpevo.<Name>/v<SCHEMA_VERSION>``. Log time is nanoseconds since the Unix epoch.
+"""
+
+from __future__ import annotations
+
+import json
+
+SCHEMA_VERSION = 1
+
+_ARRAY = {"type": "object", "required": ["dtype", "shape", "data"], "properties": {
+  "dtype": {"type": "string", "description": "numpy dtype string, little-endian (<f8, <f4, <i8, <i4)"},
+  "shape": {"type": "array", "items": {"type": "integer"}},
+  "data": {"type": "string", "description": "base64 of the array's little-endian bytes, C order"},
+}}
+_NUMBER = {"type": ["number", "null"]}
+
+CHANNELS: dict[str, dict] = {
+  "/run": {
+    "name": "Run",
+    "description": "Once at start: the fully resolved config, versions and this replication's identity.",
+    "properties": {
+      "config": {"type": "object", "description": "the resolved config (conf/ + overrides)"},
+      "versions": {"type": "object", "description": "warpevo, warp, mujoco, mujoco_warp, numpy, python, device name"},
+      "replication": {"type": "integer", "description": "index of this replication in its batch"},
+      "seed": {"type": "integer"},
+      "nparam": {"type": "integer"},
+      "nobs": {"type": "integer"},
+      "terms": {"type": "array", "items": {"type": "string"}, "description": "reward term names"},
+    },
+  },
+  "/generation": {
+    "name": "Generation",
+    "description": "Per generation: fitness statistics, returns, terms, lengths, terminations, timings.",
+    "properties": {
+      "generation": {"type": "integer", "description": "generations completed, counting this one"},
+      "steps": {"type": "integer", "description": "live episode steps so far (training + post-evaluation)"},
+      "fitness_best": _NUMBER, "fitness_mean": _NUMBER, "fitness_centroid": _NUMBER,
+      "post_fitness": {"type": ["number", "null"], "description": "post-evaluation fitness measured in this batch (of the previous generation's choice)"},
+      "best_fitness": _NUMBER, "best_post_fitness": _NUMBER,
+      "returns_by_behaviour": {"type": "array", "items": _NUMBER, "description": "mean training return per behaviour"},
+      "term_sums": {"type": "object", "description": "mean episode sum of each reward term (unweighted)"},
+      "length_mean": _NUMBER,
+      "reasons": {"type": "object", "description": "training episodes by termination reason"},
+      "failed": {"type": "integer", "description": "episodes with non-finite state or a buffer overflow"},
+      "wall": {"type": "object", "description": "seconds per stage: rollout (the batch, shared), es, total"},
+    },
+  },
+  "/checkpoint": {
+    "name": "Checkpoint",
+    "description": "Everything needed to continue: ES state, normaliser, RNG state, best records.",
+    "properties": {
+      "generation": {"type": "integer"}, "steps": {"type": "integer"},
+      "theta": _ARRAY, "adam_m": _ARRAY, "adam_v": _ARRAY, "adam_t": {"type": "integer"},
+      "norm_sum": _ARRAY, "norm_sumsq": _ARRAY, "norm_count": {"type": "number"},
+      "rng": {"type": "object", "description": "numpy PCG64 bit generator state"},
+      "best": {"type": "object", "description": "best training and post-evaluation records"},
+    },
+  },
+  "/summary": {
+    "name": "Summary",
+    "description": "At the end: the replication's results.",
+    "properties": {
+      "seed": {"type": "integer"}, "best_fitness": _NUMBER, "best_post_fitness": _NUMBER,
+      "best_post_generation": {"type": ["integer", "null"]},
+      "steps": {"type": "integer"}, "generations": {"type": "integer"}, "wall_time": {"type": "number"},
+      "best_post_theta": {"oneOf": [_ARRAY, {"type": "null"}]},
+      "best_post_norm_mean": {"oneOf": [_ARRAY, {"type": "null"}]},
+      "best_post_norm_std": {"oneOf": [_ARRAY, {"type": "null"}]},
+    },
+  },
+}
+
+
+def schema_name(topic: str) -> str:
+  return f"warpevo.{CHANNELS[topic]['name']}/v{SCHEMA_VERSION}"
+
+
+def schema_bytes(topic: str) -> bytes:
+  c = CHANNELS[topic]
+  return json.dumps({"$schema": "https://json-schema.org/draft/2020-12/schema", "title": schema_name(topic), "description": c["description"], "type": "object", "properties": c["properties"]}).encode()

@@ -1,0 +1,51 @@
+"""Writes one replication's MCAP log, crash-safe: zstd chunks, flushed (chunk closed, stream flushed)
+after every generation, so a killed run keeps all but the generation in progress."""
+
+from __future__ import annotations
+
+import json
+import math
+import time
+
+import numpy as np
+from mcap.writer import CompressionType, Writer
+
+from . import schemas
+
+
+def _clean(value):
+  """JSON-safe: numpy scalars to Python, NaN/inf to null."""
+  if isinstance(value, dict):
+    return {k: _clean(v) for k, v in value.items()}
+  if isinstance(value, (list, tuple)):
+    return [_clean(v) for v in value]
+  if isinstance(value, np.generic):
+    value = value.item()
+  if isinstance(value, float) and not math.isfinite(value):
+    return None
+  return value
+
+
+class RunLog:
+  def __init__(self, path: str):
+    self.path = path
+    self._file = open(path, "wb")
+    self._writer = Writer(self._file, chunk_size=64 * 1024, compression=CompressionType.ZSTD)
+    self._writer.start(profile="", library="warpevo")
+    self._channels = {}
+    for topic in schemas.CHANNELS:
+      sid = self._writer.register_schema(name=schemas.schema_name(topic), encoding="jsonschema", data=schemas.schema_bytes(topic))
+      self._channels[topic] = self._writer.register_channel(topic=topic, message_encoding="json", schema_id=sid)
+    self._sequence = 0
+
+  def write(self, topic: str, message: dict) -> None:
+    now = time.time_ns()
+    self._writer.add_message(self._channels[topic], log_time=now, publish_time=now, data=json.dumps(_clean(message)).encode(), sequence=self._sequence)
+    self._sequence += 1
+
+  def flush(self) -> None:
+    self._writer.flush()
+
+  def close(self) -> None:
+    self._writer.finish()
+    self._file.close()

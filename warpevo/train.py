@@ -1,0 +1,152 @@
+"""``warpevo-train``: the Hydra app that evolves controllers (see conf/ and warpevo/config.py).
+
+Writes into the run directory one MCAP log per replication (``seed_<seed>.mcap``) and, at the end,
+``summary.json`` (written atomically: its presence means the run finished).
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import platform
+import sys
+import time
+
+import hydra
+import numpy as np
+from hydra.core.hydra_config import HydraConfig
+from omegaconf import DictConfig, OmegaConf
+
+from .cli import CONF_DIR, UsageError, check_overrides
+from .config import Config, register, to_dict, validate
+from .log.arrays import encode
+from .log.writer import RunLog
+
+
+def versions(device: str) -> dict:
+  import mujoco
+  import mujoco_warp
+  import warp as wp
+
+  from . import __version__
+
+  return {
+    "warpevo": __version__,
+    "warp": wp.__version__,
+    "mujoco": mujoco.__version__,
+    "mujoco_warp": mujoco_warp.__version__,
+    "numpy": np.__version__,
+    "python": platform.python_version(),
+    "device": device,
+    "device_name": wp.get_device(device).name,
+  }
+
+
+def _checkpoint(rep) -> dict:
+  best = {}
+  for name, r in (("best", rep.best), ("best_post", rep.best_post)):
+    best[name] = {"fitness": r.fitness if np.isfinite(r.fitness) else None, "generation": r.generation}
+    if r.theta is not None:
+      best[name] |= {"theta": encode(r.theta), "norm_mean": encode(r.norm_mean), "norm_std": encode(r.norm_std)}
+  return {
+    "generation": rep.generation,
+    "steps": rep.steps,
+    "theta": encode(rep.es.theta),
+    "adam_m": encode(rep.es.m),
+    "adam_v": encode(rep.es.v),
+    "adam_t": rep.es.t,
+    "norm_sum": encode(rep.norm.total),
+    "norm_sumsq": encode(rep.norm.total_sq),
+    "norm_count": rep.norm.count,
+    "rng": {k: str(v) if isinstance(v, int) else v for k, v in _flat_rng(rep.rng).items()},
+    "best": best,
+  }
+
+
+def _flat_rng(rng: np.random.Generator) -> dict:
+  s = rng.bit_generator.state
+  return {"bit_generator": s["bit_generator"], "state": s["state"]["state"], "inc": s["state"]["inc"], "has_uint32": s["has_uint32"], "uinteger": s["uinteger"]}
+
+
+def _progress(gen_stats: list, budget: int, started: float) -> str:
+  steps = np.array([s["steps"] for _, s in gen_stats])
+  post = np.array([np.nan if s["best_post_fitness"] in (None, -np.inf) else s["best_post_fitness"] for _, s in gen_stats], float)
+  best = np.array([s["best_fitness"] for _, s in gen_stats], float)
+  gen = max(s["generation"] for _, s in gen_stats)
+  per_gen = gen_stats[0][1]["wall"]["rollout"]
+  elapsed = time.perf_counter() - started
+  frac = min(float(steps.mean()) / budget, 1.0)
+  eta = elapsed * (1 - frac) / frac if frac > 0 else float("nan")
+  post_s = f"{np.nanmean(post):.1f}" if np.isfinite(post).any() else "-"
+  return f"gen {gen:5d} | steps {steps.mean() / 1e6:8.3f}M/{budget / 1e6:.1f}M | best {np.nanmean(best):8.1f} | best post {post_s:>8} | {per_gen:6.3f} s/gen | ETA {eta:7.0f} s"
+
+
+def run(cfg: Config, out_dir: str) -> list[dict]:
+  """Trains cfg.replications replications into out_dir; returns their summaries."""
+  from .device import resolve
+  from .trainer import Trainer
+
+  validate(cfg)
+  device = resolve(cfg.device)
+  os.makedirs(out_dir, exist_ok=True)
+  started = time.perf_counter()
+  trainer = Trainer(cfg, device)
+  info = versions(device)
+  logs = {}
+  for rep in trainer.reps:
+    logs[rep.index] = RunLog(os.path.join(out_dir, f"seed_{rep.seed}.mcap"))
+    logs[rep.index].write("/run", {"config": to_dict(cfg), "versions": info, "replication": rep.index, "seed": rep.seed, "nparam": trainer.net.nparam, "nobs": trainer.net.nin, "terms": list(trainer.env.terms)})
+    logs[rep.index].flush()
+  if not cfg.quiet:
+    print(f"warpevo: {cfg.env.name} {cfg.network.type} {cfg.strategy.name} × {cfg.replications} on {info['device_name']} ({device}), {trainer.rollout.nworld} worlds → {out_dir}", flush=True)
+  while trainer.running:
+    done = trainer.step()
+    for rep, stats in done:
+      log = logs[rep.index]
+      log.write("/generation", stats)
+      if rep.generation % cfg.checkpoint_every == 0 or not rep.training:
+        log.write("/checkpoint", _checkpoint(rep))
+      log.flush()
+    if done and not cfg.quiet:
+      print(_progress(done, cfg.budget_steps, started), flush=True)
+  summaries = []
+  for rep in trainer.reps:
+    s = rep.summary()
+    bp = rep.best_post
+    logs[rep.index].write("/summary", s | {
+      "best_post_theta": None if bp.theta is None else encode(bp.theta),
+      "best_post_norm_mean": None if bp.theta is None else encode(bp.norm_mean),
+      "best_post_norm_std": None if bp.theta is None else encode(bp.norm_std),
+    })
+    logs[rep.index].close()
+    summaries.append(s)
+  tmp = os.path.join(out_dir, "summary.json.tmp")
+  with open(tmp, "w") as f:
+    json.dump({"replications": summaries, "wall_time": time.perf_counter() - started, "device": info["device_name"]}, f, indent=2)
+  os.replace(tmp, os.path.join(out_dir, "summary.json"))
+  if not cfg.quiet:
+    for s in summaries:
+      print(f"seed {s['seed']}: best {s['best_fitness']}, best post-evaluation {s['best_post_fitness']}, {s['steps']} steps, {s['generations']} generations, {s['wall_time']:.1f} s", flush=True)
+  return summaries
+
+
+register()
+
+
+@hydra.main(config_path=CONF_DIR, config_name="config", version_base="1.3")
+def _app(dcfg: DictConfig) -> None:
+  cfg: Config = OmegaConf.to_object(dcfg)
+  try:
+    run(cfg, HydraConfig.get().runtime.output_dir)
+  except ValueError as e:
+    print(f"warpevo-train: error: {e}", file=sys.stderr)
+    raise SystemExit(2) from None
+
+
+def main() -> None:
+  try:
+    check_overrides(sys.argv[1:])
+  except UsageError as e:
+    print(f"warpevo-train: error: {e}", file=sys.stderr)
+    raise SystemExit(2) from None
+  _app()

@@ -1,0 +1,249 @@
+"""The training loop: R independent OpenAI-ES replications evaluated side by side in one MJWarp batch.
+
+Each replication owns a slot of W worlds: its 2·pairs + 1 individuals (candidates, then the centroid) ×
+the strategy's episodes, then ``post_episodes`` worlds for the post-evaluation. The post-evaluation of the
+individual chosen at generation g (the better of centroid and best candidate) feeds only the best-so-far
+records, so it runs in the batch of generation g + 1: one sequential rollout per generation. A finished
+replication's worlds stay masked (inactive) while the others go on; after the last generation one batch
+runs the post-evaluations still pending.
+
+Seeds: replication k uses seed + k for everything it draws (initial θ, noise, behaviours, episode seeds);
+its post-evaluations use fixed initial conditions drawn from seed + k + 100000.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import time
+import numpy as np
+
+from .config import Config
+from .envs import BEHAVIOURS, get_env
+from .es import openai
+from .es.normalizer import Normalizer
+from .network import NetworkSpec
+from . import physics
+from .rollout import REASONS, EnvLayout, Rollout, RolloutResult
+from .strategies import get_strategy
+
+POST_SEED_OFFSET = 100000
+_SEED_MAX = 2**31 - 1
+
+
+@dataclasses.dataclass
+class Record:
+  """A policy worth keeping: its parameters and the normaliser it ran with."""
+
+  fitness: float = -np.inf
+  theta: np.ndarray | None = None
+  norm_mean: np.ndarray | None = None
+  norm_std: np.ndarray | None = None
+  generation: int | None = None
+
+  def offer(self, fitness: float, theta, norm_mean, norm_std, generation: int) -> None:
+    if np.isfinite(fitness) and fitness > self.fitness:
+      self.fitness, self.generation = float(fitness), generation
+      self.theta, self.norm_mean, self.norm_std = theta.copy(), norm_mean.copy(), norm_std.copy()
+
+
+@dataclasses.dataclass
+class Pending:
+  """An individual waiting for its post-evaluation (which runs with the normaliser of its batch)."""
+
+  theta: np.ndarray
+  generation: int
+
+
+class Replication:
+  """One ES run: its state, RNG, normaliser, step count and records."""
+
+  def __init__(self, index: int, seed: int, cfg: Config, net: NetworkSpec):
+    self.index, self.seed, self.cfg = index, seed, cfg
+    self.rng = np.random.default_rng(seed)
+    self.es = openai.ESState.init(net.init(self.rng, cfg.network.init_norm_hidden, cfg.network.init_norm_out))
+    self.norm = Normalizer.init(net.nin, cfg.es.normalizer_var_floor)
+    post_rng = np.random.default_rng(seed + POST_SEED_OFFSET)
+    self.post_reset_seed = post_rng.integers(_SEED_MAX, size=cfg.strategy.post_episodes)
+    self.post_noise_seed = post_rng.integers(_SEED_MAX, size=cfg.strategy.post_episodes)
+    self.generation = 0
+    self.steps = 0
+    self.training = True  # still evolving
+    self.pending: Pending | None = None
+    self.best = Record()
+    self.best_post = Record()
+    self.started = time.perf_counter()
+    self.wall_time = 0.0
+
+  @property
+  def active(self) -> bool:
+    return self.training or self.pending is not None
+
+  def out_of_budget(self) -> bool:
+    over = self.steps >= self.cfg.budget_steps
+    return over or (self.cfg.max_generations is not None and self.generation >= self.cfg.max_generations)
+
+  def summary(self) -> dict:
+    return {
+      "seed": self.seed,
+      "best_fitness": self.best.fitness if np.isfinite(self.best.fitness) else None,
+      "best_post_fitness": self.best_post.fitness if np.isfinite(self.best_post.fitness) else None,
+      "best_post_generation": self.best_post.generation,
+      "steps": self.steps,
+      "generations": self.generation,
+      "wall_time": self.wall_time,
+    }
+
+
+@dataclasses.dataclass
+class Batch:
+  """What one replication puts into its slot of the batch this generation."""
+
+  eps: np.ndarray | None  # (pairs, nparam) when training
+  behaviours: np.ndarray | None  # (individuals, episodes) when training
+  individuals: np.ndarray | None  # (individuals, nparam) when training
+  norm_mean: np.ndarray
+  norm_std: np.ndarray
+  post: Pending | None
+
+
+class Trainer:
+  """Builds the rollout for R replications and runs them to their budgets."""
+
+  def __init__(self, cfg: Config, device: str):
+    self.cfg = cfg
+    self.env = get_env(cfg.env.name)
+    self.strategy = get_strategy(cfg.strategy.name, cfg.strategy.post_episodes)
+    self.individuals = 2 * cfg.es.pairs + 1
+    self.ntrain = self.individuals * self.strategy.episodes
+    self.slot = self.ntrain + cfg.strategy.post_episodes
+    self.R = cfg.replications
+    L = EnvLayout.read(self.env, physics.load_model(self.env, cfg.physics), cfg.physics.substeps)
+    self.net = NetworkSpec.build(cfg.network, L.nobs, L.nact)
+    self.rollout = Rollout(self.env, cfg.env, cfg.physics, self.net, self.R * self.slot, device, cfg.rollout, ngroup=self.R)
+    self.reps = [Replication(k, cfg.seed + k, cfg, self.net) for k in range(self.R)]
+
+  # -- one generation ------------------------------------------------------------------------------
+  def _prepare(self, rep: Replication) -> Batch:
+    mean, std = rep.norm.mean, rep.norm.std
+    if not rep.training:
+      return Batch(None, None, None, mean, std, rep.pending)
+    eps, candidates = openai.ask(rep.es, rep.rng, self.cfg.es)
+    behaviours = self.strategy.assign(rep.rng, self.cfg.es.pairs)
+    individuals = np.vstack([candidates, rep.es.theta[None]])
+    return Batch(eps, behaviours, individuals, mean, std, rep.pending)
+
+  def _inputs(self, batches: list[Batch]) -> dict[str, np.ndarray]:
+    n, W, E = self.R * self.slot, self.slot, self.strategy.episodes
+    x = {
+      "params": np.zeros((n, self.net.nparam)),
+      "behaviour": np.zeros(n, np.int32),
+      "reset_seed": np.zeros(n, np.int64),
+      "noise_seed": np.zeros(n, np.int64),
+      "world_group": np.repeat(np.arange(self.R), W).astype(np.int32),
+      "collect": np.zeros(n, np.int32),
+      "active": np.zeros(n, np.int32),
+      "norm_mean": np.stack([b.norm_mean for b in batches]),
+      "norm_std": np.stack([b.norm_std for b in batches]),
+    }
+    for k, (rep, b) in enumerate(zip(self.reps, batches)):
+      lo, mid, hi = k * W, k * W + self.ntrain, (k + 1) * W
+      if b.individuals is not None:
+        x["params"][lo:mid] = np.repeat(b.individuals, E, axis=0)
+        x["behaviour"][lo:mid] = b.behaviours.ravel()
+        x["reset_seed"][lo:mid] = rep.rng.integers(_SEED_MAX, size=self.ntrain)
+        x["noise_seed"][lo:mid] = rep.rng.integers(_SEED_MAX, size=self.ntrain)
+        if self.cfg.es.normalizer_all:
+          x["collect"][lo:mid] = 1
+        else:
+          x["collect"][lo:mid] = rep.rng.random(self.ntrain) < self.cfg.es.normalizer_fraction
+        x["active"][lo:mid] = 1
+      if b.post is not None:
+        x["params"][mid:hi] = b.post.theta
+        x["behaviour"][mid:hi] = self.strategy.post_behaviours()
+        x["reset_seed"][mid:hi] = rep.post_reset_seed
+        x["noise_seed"][mid:hi] = rep.post_noise_seed
+        x["active"][mid:hi] = 1
+    return x
+
+  def _consume(self, rep: Replication, b: Batch, res: RolloutResult, x: dict, wall_rollout: float) -> dict | None:
+    t0 = time.perf_counter()
+    W, k = self.slot, rep.index
+    lo, mid, hi = k * W, k * W + self.ntrain, (k + 1) * W
+    returns = np.where(res.failed, np.nan, res.returns)
+    rep.steps += int(res.lengths[lo:hi].sum())
+    post_fitness = None
+    if b.post is not None:
+      post_fitness = float(returns[mid:hi].mean())
+      rep.best_post.offer(post_fitness, b.post.theta, b.norm_mean, b.norm_std, b.post.generation)
+      rep.pending = None
+    if b.individuals is None:
+      rep.wall_time = time.perf_counter() - rep.started
+      return None
+    E = self.strategy.episodes
+    ep_returns = returns[lo:mid].reshape(self.individuals, E)
+    fitness = self.strategy.fitness(ep_returns)
+    cand = fitness[:-1]
+    centroid_f = fitness[-1]
+    rep.es = openai.tell(rep.es, b.eps, cand, self.cfg.es)
+    collected = x["collect"][lo:mid].astype(bool)
+    rep.norm.add(res.obs_sum[lo:mid][collected].sum(0), res.obs_sumsq[lo:mid][collected].sum(0), res.obs_count[lo:mid][collected].sum())
+    rep.generation += 1
+    best_i = int(np.nanargmax(cand)) if np.isfinite(cand).any() else 0
+    best_f = cand[best_i]
+    # The post-evaluation candidate: the better of the centroid and the best sample (NaN loses).
+    use_centroid = np.isfinite(centroid_f) and not (best_f > centroid_f)
+    chosen = b.individuals[-1] if use_centroid else b.individuals[best_i]
+    chosen_f = centroid_f if use_centroid else best_f
+    rep.best.offer(chosen_f, chosen, b.norm_mean, b.norm_std, rep.generation)
+    rep.pending = Pending(chosen.copy(), rep.generation)
+    if rep.out_of_budget():
+      rep.training = False
+    behaviours = b.behaviours.ravel()
+    train_returns = returns[lo:mid]
+    reasons = res.reasons[lo:mid]
+    rep.wall_time = time.perf_counter() - rep.started
+    stats = {
+      "generation": rep.generation,
+      "steps": rep.steps,
+      "fitness_best": float(best_f),
+      "fitness_mean": float(np.nanmean(cand)) if np.isfinite(cand).any() else None,
+      "fitness_centroid": float(centroid_f),
+      "post_fitness": post_fitness,
+      "best_fitness": rep.best.fitness,
+      "best_post_fitness": rep.best_post.fitness,
+      "returns_by_behaviour": [float(np.nanmean(train_returns[behaviours == i])) if np.isfinite(train_returns[behaviours == i]).any() else None for i in range(BEHAVIOURS)],
+      "term_sums": {name: float(res.term_sums[lo:mid, j].mean()) for j, name in enumerate(self.env.terms)},
+      "length_mean": float(res.lengths[lo:mid].mean()),
+      "reasons": {name: int(np.sum(reasons == i)) for i, name in enumerate(REASONS) if i > 0},
+      "failed": int(res.failed[lo:mid].sum()),
+      "wall": {"rollout": wall_rollout, "es": time.perf_counter() - t0, "total": rep.wall_time},
+    }
+    return stats
+
+  def step(self) -> list[tuple[Replication, dict]]:
+    """One batch: every active replication's generation (and/or pending post-evaluation); returns the
+    statistics of each replication that completed a generation in it."""
+    batches = [self._prepare(r) if r.active else Batch(None, None, None, r.norm.mean, r.norm.std, None) for r in self.reps]
+    x = self._inputs(batches)
+    t0 = time.perf_counter()
+    res = self.rollout.evaluate(
+      x["params"], x["behaviour"], x["reset_seed"], x["noise_seed"], x["world_group"], x["norm_mean"], x["norm_std"], x["collect"], x["active"], self.cfg.network.action_noise
+    )
+    wall = time.perf_counter() - t0
+    done = []
+    for rep, b in zip(self.reps, batches):
+      if b.individuals is None and b.post is None:
+        continue
+      stats = self._consume(rep, b, res, x, wall)
+      if stats is not None:
+        done.append((rep, stats))
+    return done
+
+  @property
+  def running(self) -> bool:
+    return any(r.active for r in self.reps)
+
+  def run(self) -> list[Replication]:
+    while self.running:
+      self.step()
+    return self.reps
