@@ -5,7 +5,8 @@ Parameter row layout (warpevo's; ``warpevo.network`` converts from the original'
 Inputs are normalised ``clip((obs − mean)/std, ±5)`` with the statistics of the world's group (its ES
 replication). Hidden units: ``tanh(n)`` (standard, ``ngated == 0``) or, neuro-regulated,
 ``a_k = tanh(n_k)·logistic(n_{k+nhidden/2})`` for ``k < ngated`` and ``a_k = 0`` otherwise. Outputs are
-linear, plus optional Gaussian action noise, then clipped to ±1 (the actuators' ctrl range).
+linear, plus optional Gaussian action noise, then clipped to ±1 (the actuators' ctrl range); a non-finite
+output is passed on as it is, for the termination kernel to catch.
 """
 
 import warp as wp
@@ -66,4 +67,5 @@ def policy_forward(
       y += params_in[w, w2 + o * nhidden + j] * hidden_out[w, j]
     if noise_std > 0.0:
       y += noise_std * wp.randn(rng)
-    ctrl_out[w, o] = wp.clamp(y, -1.0, 1.0)
+    # A non-finite output stays non-finite (clamp would hide it) so the termination kernel ends the episode.
+    ctrl_out[w, o] = wp.where(wp.isfinite(y), wp.clamp(y, -1.0, 1.0), y)

@@ -62,7 +62,11 @@ def reward(
   now = track_state(pos, z_initial, target)
   t = wp.vector(0.0, 0.0, 0.0, 0.0, 0.0, length=5, dtype=float)
   if reward_kind == REWARD_HOPPER:
-    progress = (old[3] - now[3]) / dt
+    # d_old − d as (d_old² − d²)/(d_old + d): d ≈ 1000 m, where float32 resolves only ~6e-5 m.
+    dx = now[0] - old[0]
+    dy = now[1] - old[1]
+    closer = dx * (2.0 * target[0] - now[0] - old[0]) + dy * (2.0 * target[1] - now[1] - old[1])
+    progress = closer / (old[3] + now[3]) / dt
     t[0] = progress
     t[1] = wp.abs(progress)
     t[2] = wp.abs(now[2] - old[2]) / dt

@@ -1,9 +1,9 @@
 """Termination: ends a world's episode and parks its robot so it costs no contacts while frozen.
 
 Reasons (``reason_out``): RUNNING 0, FELL 1 (torso z ≤ z_fall or |pitch| ≥ pitch_limit), TIMEOUT 2 (the step
-limit), NONFINITE 3 (non-finite qpos/qvel or reward), OVERFLOW 4 (an MJWarp capacity overflow in the world).
+limit), NONFINITE 3 (non-finite qpos, qvel, ctrl or return), OVERFLOW 4 (an MJWarp capacity overflow in the world).
 A finished world's qpos is set to ``park_qpos`` (the reset pose lifted far above the floor) and its qvel to
-zero, so it generates no contacts that could overflow the buffers the live worlds share.
+zero (ctrl too), so it generates no contacts that could overflow the buffers the live worlds share.
 """
 
 import warp as wp
@@ -34,6 +34,7 @@ def terminate(
   # Data out:
   qpos_out: wp.array2d(dtype=float),
   qvel_out: wp.array2d(dtype=float),
+  ctrl_out: wp.array2d(dtype=float),
   # Out:
   length_out: wp.array(dtype=int),
   reason_out: wp.array(dtype=int),
@@ -51,6 +52,8 @@ def terminate(
     finite = finite and wp.isfinite(qpos_out[w, i])
   for i in range(qvel_out.shape[1]):
     finite = finite and wp.isfinite(qvel_out[w, i])
+  for i in range(ctrl_out.shape[1]):
+    finite = finite and wp.isfinite(ctrl_out[w, i])
   reason = RUNNING
   if not finite:
     reason = NONFINITE
@@ -72,3 +75,5 @@ def terminate(
     qpos_out[w, i] = park_qpos[i]
   for i in range(qvel_out.shape[1]):
     qvel_out[w, i] = 0.0
+  for i in range(ctrl_out.shape[1]):
+    ctrl_out[w, i] = 0.0

@@ -33,8 +33,9 @@ class PhysicsConfig:
   """MuJoCo integrator: euler, implicitfast or rk4."""
   solver: str = "newton"
   """Constraint solver: newton or cg."""
-  cone: str = "pyramidal"
-  """Friction cone: pyramidal or elliptic."""
+  cone: str = "elliptic"
+  """Friction cone: elliptic or pyramidal. Elliptic is the default: MJWarp then matches MuJoCo C step for step
+  (~2e-7), so a replay in MuJoCo C reproduces a run; pyramidal cones differ in their tangent frames."""
   iterations: int = 10
   """Constraint solver iterations per substep."""
   ls_iterations: int = 20

@@ -1,7 +1,7 @@
 """MuJoCo model building and MJWarp buffer sizing for an environment.
 
 Defaults (``PhysicsConfig``): Euler at 4 substeps of 0.004125 s (pybullet's control dt 0.0165 s), Newton
-solver, pyramidal friction cones. Euler is what MuJoCo-Warp is fastest with and is stable here because the
+solver, elliptic friction cones (MJWarp then agrees with MuJoCo C to ~1e-7 per step). Euler is what MuJoCo-Warp is fastest with and is stable here because the
 joints are undamped and the contacts are soft (MuJoCo's default solref 0.02 s is ~5 substeps).
 """
 

@@ -207,7 +207,7 @@ class Rollout:
     self._launch(
       termination.terminate,
       n,
-      [env.root_kind, wp.vec3(*L.root_offset), env.z_fall, min(env.pitch_limit, 1.0e30), self.env_cfg.max_steps, OVERFLOW_MASK, self.park_qpos, self.d.overflow, self.returns, self.d.qpos, self.d.qvel, self.lengths, self.reasons, self.done, self.ndone],
+      [env.root_kind, wp.vec3(*L.root_offset), env.z_fall, min(env.pitch_limit, 1.0e30), self.env_cfg.max_steps, OVERFLOW_MASK, self.park_qpos, self.d.overflow, self.returns, self.d.qpos, self.d.qvel, self.d.ctrl, self.lengths, self.reasons, self.done, self.ndone],
     )
     self.feet.zero_()
     self._launch(contacts.feet_contact, self.d.naconmax, [L.floor_geom, self.geom_foot, self.d.nacon, self.d.contact.geom, self.d.contact.worldid, self.done, self.feet])
@@ -276,13 +276,14 @@ class Rollout:
       steps += self.chunk
       if int(self.ndone.numpy()[0]) >= n:
         break
+    # Copies: on the CPU .numpy() is a view of memory the next evaluate() overwrites.
     return RolloutResult(
       returns=self.returns.numpy().astype(np.float64),
-      lengths=self.lengths.numpy(),
-      reasons=self.reasons.numpy(),
+      lengths=self.lengths.numpy().copy(),
+      reasons=self.reasons.numpy().copy(),
       term_sums=self.term_sums.numpy().astype(np.float64),
       overflow=self.d.overflow.numpy() & OVERFLOW_MASK,
-      obs_sum=self.obs_sum.numpy(),
-      obs_sumsq=self.obs_sumsq.numpy(),
-      obs_count=self.obs_count.numpy(),
+      obs_sum=self.obs_sum.numpy().copy(),
+      obs_sumsq=self.obs_sumsq.numpy().copy(),
+      obs_count=self.obs_count.numpy().copy(),
     )

@@ -69,6 +69,7 @@ class Replication:
     self.steps = 0
     self.training = True  # still evolving
     self.pending: Pending | None = None
+    self.post_evaluations = 0
     self.best = Record()
     self.best_post = Record()
     self.started = time.perf_counter()
@@ -176,6 +177,7 @@ class Trainer:
       post_fitness = float(returns[mid:hi].mean())
       rep.best_post.offer(post_fitness, b.post.theta, b.norm_mean, b.norm_std, b.post.generation)
       rep.pending = None
+      rep.post_evaluations += 1
     if b.individuals is None:
       rep.wall_time = time.perf_counter() - rep.started
       return None

@@ -1,0 +1,52 @@
+"""Shared fixtures. Tests run on Warp's CPU device (CUDA tests are marked ``gpu`` and skip without one);
+kernels compile once per process into a cache under .cache/ (override with WARP_CACHE_PATH)."""
+
+import os
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parents[1]
+os.environ.setdefault("WARP_CACHE_PATH", str(ROOT / ".cache" / "warp"))
+
+import numpy as np  # noqa: E402
+import pytest  # noqa: E402
+import warp as wp  # noqa: E402
+
+import warpevo.device  # noqa: E402,F401  (configures Warp's logging)
+from warpevo.config import EnvConfig, NetworkConfig, PhysicsConfig, RolloutConfig  # noqa: E402
+from warpevo.envs import get_env  # noqa: E402
+from warpevo.network import NetworkSpec  # noqa: E402
+from warpevo.rollout import Rollout  # noqa: E402
+
+HAS_CUDA = wp.get_cuda_device_count() > 0
+
+
+def pytest_collection_modifyitems(config, items):
+  skip = pytest.mark.skip(reason="needs a CUDA device")
+  for item in items:
+    if "gpu" in item.keywords and not HAS_CUDA:
+      item.add_marker(skip)
+
+
+def make_rollout(env_name: str, nworld: int, max_steps: int = 50, device: str = "cpu", network: NetworkConfig | None = None, **env_kw) -> Rollout:
+  env = get_env(env_name)
+  net_cfg = network or NetworkConfig(hidden=env.hidden)
+  nin = {"hopper": 17, "ant": 30}[env_name]
+  nout = {"hopper": 3, "ant": 8}[env_name]
+  net = NetworkSpec.build(net_cfg, nin, nout)
+  return Rollout(env, EnvConfig(name=env_name, max_steps=max_steps, **env_kw), PhysicsConfig(), net, nworld, device, RolloutConfig(check_every=10))
+
+
+def random_params(net: NetworkSpec, n: int, seed: int = 0, scale: float = 0.02) -> np.ndarray:
+  rng = np.random.default_rng(seed)
+  theta = net.init(rng)
+  return theta + scale * rng.standard_normal((n, net.nparam))
+
+
+@pytest.fixture(scope="session")
+def hopper4():
+  return make_rollout("hopper", 4)
+
+
+@pytest.fixture(scope="session")
+def ant4():
+  return make_rollout("ant", 4)

@@ -1,0 +1,102 @@
+"""OpenAI-ES: fitness shaping with exact numbers, one update against a hand-written transcription of the
+study's formulas (to 1e-12), the sign convention, and the normaliser."""
+
+import numpy as np
+import pytest
+
+from warpevo.config import ESConfig
+from warpevo.es import openai
+from warpevo.es.normalizer import Normalizer
+from warpevo.es.shaping import centered_ranks
+
+
+def test_centered_ranks_exact():
+  np.testing.assert_array_equal(centered_ranks([3.0, 1.0, 2.0]), [0.5, -0.5, 0.0])
+  np.testing.assert_array_equal(centered_ranks([10.0, -1.0, 4.0, 7.0, 0.0]), [0.5, -0.5, 0.0, 0.25, -0.25])
+
+
+def test_centered_ranks_ties_keep_index_order():
+  np.testing.assert_array_equal(centered_ranks([1.0, 1.0, 0.0]), [0.0, 0.5, -0.5])
+
+
+def test_nan_ranks_last():
+  np.testing.assert_allclose(centered_ranks([np.nan, 2.0, 1.0, np.nan]), [-0.5, 0.5, 1 / 6, -1 / 6], atol=1e-15)
+
+
+def reference_update(theta, m, v, t, eps, fitness, lr, b1, b2, e, wd):
+  """A line-by-line transcription of evorobotpy's salimans.py update (PAPER-SPEC.md)."""
+  B = eps.shape[0]
+  index = np.argsort(fitness, kind="stable")
+  utilities = np.zeros(2 * B)
+  for i in range(2 * B):
+    utilities[index[i]] = i
+  utilities /= 2 * B - 1
+  utilities -= 0.5
+  weights = np.zeros(B)
+  for i in range(B):
+    weights[i] = utilities[2 * i] - utilities[2 * i + 1]
+  g = np.zeros(theta.size)
+  for i in range(B):
+    g += weights[i] * eps[i]
+  g /= 2 * B
+  globalg = -g + wd * theta
+  t += 1
+  a = lr * np.sqrt(1.0 - b2**t) / (1.0 - b1**t)
+  m = b1 * m + (1.0 - b1) * globalg
+  v = b2 * v + (1.0 - b2) * (globalg * globalg)
+  return theta - a * m / (np.sqrt(v) + e), m, v, t
+
+
+def test_update_matches_reference():
+  cfg = ESConfig(pairs=5)
+  rng = np.random.default_rng(3)
+  state = openai.ESState.init(rng.standard_normal(12))
+  ref = (state.theta.copy(), state.m.copy(), state.v.copy(), 0)
+  for _ in range(3):
+    eps, cand = openai.ask(state, rng, cfg)
+    np.testing.assert_allclose(cand[0::2], state.theta + cfg.sigma * eps)
+    np.testing.assert_allclose(cand[1::2], state.theta - cfg.sigma * eps)
+    fitness = rng.standard_normal(2 * cfg.pairs)
+    state = openai.tell(state, eps, fitness, cfg)
+    ref = reference_update(*ref, eps, fitness, cfg.lr, cfg.beta1, cfg.beta2, cfg.epsilon, cfg.weight_decay)
+    np.testing.assert_allclose(state.theta, ref[0], rtol=0, atol=1e-12)
+    np.testing.assert_allclose(state.m, ref[1], rtol=0, atol=1e-12)
+    np.testing.assert_allclose(state.v, ref[2], rtol=0, atol=1e-12)
+    assert state.t == ref[3]
+
+
+def test_update_climbs_a_linear_fitness():
+  """Fitness = c·θ is maximised: θ must move along c (a flipped sign moves it against)."""
+  cfg = ESConfig(pairs=20, weight_decay=0.0)
+  rng = np.random.default_rng(0)
+  c = rng.standard_normal(8)
+  state = openai.ESState.init(np.zeros(8))
+  for _ in range(20):
+    eps, cand = openai.ask(state, rng, cfg)
+    state = openai.tell(state, eps, cand @ c, cfg)
+  assert state.theta @ c / np.linalg.norm(c) > 0.15
+  cos = state.theta @ c / np.linalg.norm(state.theta) / np.linalg.norm(c)
+  assert cos > 0.9
+
+
+def test_failed_candidates_pull_away():
+  cfg = ESConfig(pairs=1, weight_decay=0.0)
+  state = openai.ESState.init(np.zeros(2))
+  eps = np.array([[1.0, 0.0]])
+  g = openai.gradient(eps, np.array([np.nan, 0.0]))  # the + candidate failed: ascend towards −ε
+  assert g[0] < 0
+  assert openai.tell(state, eps, np.array([np.nan, 0.0]), cfg).theta[0] < 0
+
+
+def test_normalizer():
+  n = Normalizer.init(2)
+  np.testing.assert_allclose(n.mean, [0, 0])
+  np.testing.assert_allclose(n.std, [1, 1])  # sumsq/count = 1
+  x = np.array([[1.0, 10.0], [3.0, 10.0]])
+  n.add(x.sum(0), (x**2).sum(0), 2)
+  np.testing.assert_allclose(n.mean, x.sum(0) / 2.01)
+  var = (x**2).sum(0) / 2.01 + 0.01 / 2.01 - n.mean**2
+  np.testing.assert_allclose(n.std, np.sqrt(np.maximum(var, 0.01)))
+  c = Normalizer.init(1)
+  c.add(np.array([1000.0]), np.array([1000.0]), 1000)  # a constant input of 1: variance ~0, floored
+  assert c.std[0] == pytest.approx(0.1)

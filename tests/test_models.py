@@ -1,0 +1,88 @@
+"""The MJCF models against PAPER-SPEC.md's numbers, and MJWarp's CPU step against MuJoCo C."""
+
+import mujoco
+import mujoco_warp as mjw
+import numpy as np
+import pytest
+import warp as wp
+
+from warpevo import physics
+from warpevo.config import PhysicsConfig
+from warpevo.envs import get_env
+
+
+def model(name):
+  return physics.load_model(get_env(name), PhysicsConfig())
+
+
+def test_masses_density_1000():
+  h, a = model("hopper"), model("ant")
+  assert h.body_mass.sum() == pytest.approx(15.82, abs=0.01)
+  assert a.body_mass.sum() == pytest.approx(182.2, abs=0.05)
+  sphere = a.geom(a.geom("torso_geom").id)
+  assert 1000 * 4 / 3 * np.pi * sphere.size[0] ** 3 == pytest.approx(65.45, abs=0.01)
+
+
+@pytest.mark.parametrize("name,torque", [("hopper", 75.0), ("ant", 250.0)])
+def test_torque_limits(name, torque):
+  m = model(name)
+  d = mujoco.MjData(m)
+  dofs = m.jnt_dofadr[m.actuator_trnid[:, 0]]
+  d.ctrl[:] = 5.0  # beyond the range: clipped to 1
+  mujoco.mj_forward(m, d)
+  np.testing.assert_allclose(d.qfrc_actuator[dofs], torque)
+  d.ctrl[:] = -0.5
+  mujoco.mj_forward(m, d)
+  np.testing.assert_allclose(d.qfrc_actuator[dofs], -0.5 * torque)
+
+
+def test_joint_ranges_and_dt():
+  h = model("hopper")
+  deg = np.rad2deg(h.jnt_range[3:])
+  np.testing.assert_allclose(deg, [[-150, 0], [-150, 0], [-45, 45]], atol=1e-9)
+  assert h.opt.timestep * 4 == pytest.approx(0.0165)
+  assert np.all(h.dof_damping == 0)
+  a = model("ant")
+  ankles = np.rad2deg(a.jnt_range[[2, 4, 6, 8]])
+  np.testing.assert_allclose(ankles, [[30, 100], [-100, -30], [-100, -30], [30, 100]], atol=1e-9)
+  floor = physics.floor_geom(a)
+  assert a.geom_friction[floor, 0] == pytest.approx(0.8)
+
+
+@pytest.mark.parametrize("name", ["hopper", "ant"])
+def test_mjwarp_cpu_matches_mujoco_c(name):
+  """200 steps under random controls, through falls and ground impacts. Each MJWarp step starts from
+  MuJoCo C's state and must land within 1e-5 of C's next qpos; the free-running MJWarp trajectory must
+  stay within 2e-3 of C's over the first 100 steps (float32 vs float64 through contact events).
+  (With pyramidal cones the per-step error is ~1e-3: MJWarp's contact tangent frames differ from C's.)"""
+  m = model(name)
+  rng = np.random.default_rng(0)
+  ctrls = rng.uniform(-1, 1, (200, m.nu))
+  d = mujoco.MjData(m)
+  with wp.ScopedDevice("cpu"):
+    mm = mjw.put_model(m)
+    nconmax, njmax = physics.contact_capacity(m)
+    stepped = mjw.make_data(m, nworld=1, nconmax=nconmax, njmax=njmax)
+    free = mjw.make_data(m, nworld=1, nconmax=nconmax, njmax=njmax)
+    worst_step, worst_free = 0.0, 0.0
+    for i, c in enumerate(ctrls):
+      for name_, value in (("qpos", d.qpos), ("qvel", d.qvel), ("qacc_warmstart", d.qacc_warmstart), ("ctrl", c)):
+        getattr(stepped, name_).assign(value[None].astype(np.float32))
+      free.ctrl.assign(c[None].astype(np.float32))
+      d.ctrl[:] = c
+      mujoco.mj_step(m, d)
+      mjw.step(mm, stepped)
+      mjw.step(mm, free)
+      worst_step = max(worst_step, np.abs(stepped.qpos.numpy()[0] - d.qpos).max())
+      if i < 100:
+        worst_free = max(worst_free, np.abs(free.qpos.numpy()[0] - d.qpos).max())
+  assert worst_step < 1e-5
+  assert worst_free < 2e-3
+  assert np.abs(d.qpos - m.qpos0).max() > 0.05  # it moved
+
+
+def test_contact_capacity_from_model():
+  assert physics.contact_capacity(model("hopper")) == (8, 8 * 3 + 3)  # elliptic: condim rows per contact
+  assert physics.contact_capacity(model("ant")) == (25, 25 * 3 + 8)
+  pyramidal = physics.load_model(get_env("ant"), PhysicsConfig(cone="pyramidal"))
+  assert physics.contact_capacity(pyramidal) == (25, 25 * 4 + 8)

@@ -1,0 +1,94 @@
+"""Termination, freezing, parking, non-finite handling and determinism of whole episodes."""
+
+import numpy as np
+import warp as wp
+
+from conftest import make_rollout, random_params
+from warpevo.rollout import REASONS
+
+
+def evaluate(r, params, seeds, behaviour=None, **kw):
+  n = r.nworld
+  return r.evaluate(params, np.zeros(n, int) if behaviour is None else behaviour, seeds, seeds + 1000, action_noise=0.01, **kw)
+
+
+def test_zero_action_hopper_falls_and_ant_stands():
+  h = make_rollout("hopper", 4, max_steps=200)
+  res = evaluate(h, np.zeros((4, h.net.nparam)), np.arange(4))
+  assert np.all(res.reasons == REASONS.index("fell"))
+  assert np.all((res.lengths > 5) & (res.lengths < 200))
+  a = make_rollout("ant", 4, max_steps=60)
+  res = evaluate(a, np.zeros((4, a.net.nparam)), np.arange(4))
+  assert np.all(res.reasons == REASONS.index("timeout"))  # a held (zero-torque) Ant rests on its legs
+  np.testing.assert_array_equal(res.lengths, 60)
+
+
+def test_finished_world_freezes_and_is_parked():
+  r = make_rollout("hopper", 4, max_steps=200)
+  params = np.zeros((4, r.net.nparam))
+  res = evaluate(r, params, np.arange(4))
+  stop = int(res.lengths.min())
+  # Step the same episodes by hand: after a world terminates its return and length must not change.
+  with wp.ScopedDevice("cpu"):
+    r._reset()
+    seen = []
+    for _ in range(int(res.lengths.max()) + 5):
+      r.control_step()
+      seen.append((r.returns.numpy().copy(), r.lengths.numpy().copy(), r.done.numpy().copy()))
+  w = int(np.argmin(res.lengths))
+  ret_at_end = seen[stop - 1][0][w]
+  for ret, length, done in seen[stop - 1 :]:
+    assert done[w] == 1 and ret[w] == ret_at_end and length[w] == stop
+  assert r.d.qpos.numpy()[w, 1] > 1000.0  # parked far above the floor: no contacts
+  np.testing.assert_array_equal(seen[-1][0], res.returns)  # by hand == evaluate(), every world frozen
+
+
+def test_nonfinite_parameters_end_only_that_world():
+  r = make_rollout("hopper", 4, max_steps=40)
+  params = random_params(r.net, 4)
+  clean = evaluate(r, params, np.arange(4))
+  params[2, :] = np.nan
+  res = evaluate(r, params, np.arange(4))
+  assert res.reasons[2] == REASONS.index("nonfinite") and res.lengths[2] == 1
+  assert res.failed[2] and not res.failed[[0, 1, 3]].any()
+  keep = [0, 1, 3]
+  np.testing.assert_array_equal(res.returns[keep], clean.returns[keep])
+  np.testing.assert_array_equal(res.lengths[keep], clean.lengths[keep])
+
+
+def test_overflow_ends_episode():
+  r = make_rollout("hopper", 4, max_steps=40)
+  tiny = type(r)(r.env, r.env_cfg, __import__("warpevo.config", fromlist=["PhysicsConfig"]).PhysicsConfig(), r.net, 4, "cpu", r.rollout_cfg, nconmax=1)
+  res = evaluate(tiny, np.zeros((4, r.net.nparam)), np.arange(4))
+  assert np.all(res.reasons == REASONS.index("overflow")) and np.all(res.overflow != 0)
+  assert res.failed.all()
+
+
+def test_determinism_and_seed_sensitivity():
+  r = make_rollout("hopper", 4, max_steps=40)
+  params = random_params(r.net, 4, seed=5)
+  a = evaluate(r, params, np.arange(4))
+  b = evaluate(r, params, np.arange(4))
+  c = evaluate(r, params, np.arange(4) + 10)
+  np.testing.assert_array_equal(a.returns, b.returns)
+  np.testing.assert_array_equal(a.term_sums, b.term_sums)
+  assert np.all(a.returns != c.returns)
+
+
+def test_inactive_worlds_cost_nothing_and_change_nothing():
+  r = make_rollout("hopper", 4, max_steps=40)
+  params = random_params(r.net, 4)
+  full = evaluate(r, params, np.arange(4))
+  masked = evaluate(r, params, np.arange(4), active=np.array([1, 0, 1, 0]))
+  np.testing.assert_array_equal(masked.returns[[0, 2]], full.returns[[0, 2]])
+  assert masked.lengths[1] == 0 and masked.returns[1] == 0
+
+
+def test_obs_statistics_sum_what_the_policy_saw():
+  r = make_rollout("hopper", 4, max_steps=30)
+  params = random_params(r.net, 4)
+  res = evaluate(r, params, np.arange(4), collect=np.array([1, 0, 1, 0]))
+  np.testing.assert_array_equal(res.obs_count, res.lengths * np.array([1, 0, 1, 0]))
+  assert res.obs_sum[1].sum() == 0 and res.obs_sumsq[0].sum() > 0
+  # Behaviour inputs are constant: their sums are count · value.
+  np.testing.assert_allclose(res.obs_sum[0, -2], 5.0 * res.obs_count[0])

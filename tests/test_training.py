@@ -1,0 +1,92 @@
+"""The training loop: strategies, batched replications equal solo runs, budgets, and learning."""
+
+import dataclasses
+
+import numpy as np
+import pytest
+
+from warpevo.config import Config, EnvConfig, StrategyConfig
+from warpevo.es import openai
+from warpevo.strategies import STRATEGIES, get_strategy
+from warpevo.strategies.base import Strategy
+from warpevo.trainer import Trainer
+
+
+def small(strategy="paired", **kw) -> Config:
+  cfg = Config(env=EnvConfig(name="hopper", max_steps=30), strategy=StrategyConfig(name=strategy), device="cpu", max_generations=3, **kw)
+  cfg.es.pairs = 3
+  return cfg
+
+
+def history(trainer):
+  out = []
+  while trainer.running:
+    out += [(rep.seed, s["generation"], s["fitness_best"], s["fitness_centroid"], s["post_fitness"], s["steps"]) for rep, s in trainer.step()]
+  return out
+
+
+def test_strategy_assignments():
+  rng = np.random.default_rng(0)
+  pb = get_strategy("per_behaviour", 4).assign(rng, 3)
+  np.testing.assert_array_equal(pb, np.tile([0, 1], (7, 1)))
+  pr = get_strategy("paired", 4).assign(rng, 50)[:, 0]
+  assert pr.shape == (101,)
+  np.testing.assert_array_equal(pr[0:100:2], pr[1:100:2])  # both members of a pair: same behaviour
+  assert 0.3 < pr.mean() < 0.7
+  np.testing.assert_array_equal(get_strategy("paired", 4).post_behaviours(), [0, 1, 0, 1])
+  with pytest.raises(ValueError, match="valid choices: per_behaviour, paired"):
+    get_strategy("pairs", 4)
+
+
+@pytest.mark.parametrize("strategy", ["paired", "per_behaviour"])
+def test_batched_replication_equals_solo_run(strategy):
+  batched = Trainer(small(strategy, replications=2, seed=1), "cpu")
+  hb = history(batched)
+  solo = Trainer(small(strategy, replications=1, seed=2), "cpu")
+  hs = history(solo)
+  assert [h for h in hb if h[0] == 2] == hs
+  assert [h for h in hb if h[0] == 1] != hs
+  np.testing.assert_array_equal(batched.reps[1].es.theta, solo.reps[0].es.theta)
+  assert batched.reps[1].summary() | {"wall_time": 0} == solo.reps[0].summary() | {"wall_time": 0}
+
+
+def test_budget_stops_at_generation_boundary_and_counts_post_steps():
+  cfg = small(budget_steps=300)
+  cfg.max_generations = None
+  t = Trainer(cfg, "cpu")
+  h = history(t)
+  rep = t.reps[0]
+  steps = [s for *_, s in h]
+  assert steps[-1] >= 300 > steps[-2]  # stopped at the first boundary past the budget
+  assert rep.steps > steps[-1]  # the last post-evaluation ran after it, and counted
+  assert rep.pending is None and rep.post_evaluations == rep.generation  # every generation's, the last too
+
+
+@dataclasses.dataclass(frozen=True)
+class Forward(Strategy):
+  """Behaviour 1 only: a learning probe (a third strategy is one small class)."""
+
+  def assign(self, rng, pairs):
+    return np.zeros((2 * pairs + 1, 1), int)
+
+  def post_behaviours(self):
+    return np.zeros(self.post_episodes, int)
+
+
+@pytest.mark.parametrize("sign", [1, -1], ids=["es", "es-sign-flipped"])
+def test_hopper_learns_to_move_forward(sign, monkeypatch):
+  """Mean training fitness (behaviour 1, jump forward) rises clearly in 15 generations; with the gradient's
+  sign flipped the same check must fail — the test can tell a broken update."""
+  monkeypatch.setitem(STRATEGIES, "forward", Forward)
+  if sign < 0:
+    g = openai.gradient
+    monkeypatch.setattr(openai, "gradient", lambda eps, f: -g(eps, f))
+  cfg = Config(env=EnvConfig(name="hopper", max_steps=60), strategy=StrategyConfig(name="forward", post_episodes=2), device="cpu", max_generations=15)
+  cfg.es.pairs = 10
+  cfg.es.normalizer_all = True
+  t = Trainer(cfg, "cpu")
+  means = []
+  while t.running:
+    means += [s["fitness_mean"] for _, s in t.step()]
+  improved = np.mean(means[-3:]) - np.mean(means[:3]) > 10.0
+  assert improved == (sign > 0), means
