@@ -1,0 +1,97 @@
+"""warpevo-train end to end: every group choice composes and trains, multirun writes one dir per job,
+and bad input gets one line naming the value and the choices, exit 2, and no run directory."""
+
+import json
+import os
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+from hydra import compose, initialize_config_dir
+from mcap.reader import make_reader
+from omegaconf import OmegaConf
+
+from warpevo.cli import CONF_DIR, UsageError, check_overrides
+from warpevo.config import register
+from warpevo.train import run
+
+TINY = ["max_generations=2", "es.pairs=2", "env.max_steps=20", "device=cpu", "quiet=true"]
+
+
+def config(overrides):
+  register()
+  with initialize_config_dir(config_dir=CONF_DIR, version_base="1.3"):
+    return OmegaConf.to_object(compose("config", overrides))
+
+
+def cli(args, cwd):
+  env = dict(os.environ, PYTHONUNBUFFERED="1")
+  return subprocess.run([sys.executable, "-m", "warpevo", *args], cwd=cwd, capture_output=True, text=True, env=env, timeout=600)
+
+
+@pytest.mark.parametrize("env", ["hopper", "ant"])
+@pytest.mark.parametrize("network", ["standard", "gated"])
+@pytest.mark.parametrize("strategy", ["paired", "per_behaviour"])
+def test_every_condition_trains(env, network, strategy, tmp_path):
+  cfg = config([f"env={env}", f"network={network}", f"strategy={strategy}", *TINY])
+  assert cfg.network.hidden == {"hopper": 50, "ant": 100}[env]
+  summaries = run(cfg, str(tmp_path))
+  assert len(summaries) == 1 and summaries[0]["generations"] == 2 and summaries[0]["steps"] > 0
+  written = json.loads((tmp_path / "summary.json").read_text())
+  assert written["replications"][0]["seed"] == 1
+  assert not (tmp_path / "summary.json.tmp").exists()
+  with open(tmp_path / "seed_1.mcap", "rb") as f:
+    topics = [ch.topic for _, ch, _ in make_reader(f).iter_messages()]
+  assert topics.count("/generation") == 2 and topics[0] == "/run" and topics[-1] == "/summary"
+
+
+def test_presets_compose():
+  q = config(["experiment=quickstart"])
+  assert (q.env.name, q.es.pairs, q.max_generations) == ("hopper", 8, 10)
+  p = config(["experiment=paper_ant"])
+  assert (p.env.name, p.network.hidden, p.budget_steps, p.es.pairs, p.es.sigma) == ("ant", 100, 100_000_000, 20, 0.02)
+  h = config(["experiment=paper_hopper", "network=gated", "es.sigma=0.03"])
+  assert (h.network.type, h.es.sigma, h.strategy.name, h.budget_steps) == ("gated", 0.03, "paired", 50_000_000)
+
+
+@pytest.mark.parametrize(
+  "args,message",
+  [
+    (["env=walker"], "unknown env 'walker'; valid choices: ant, hopper"),
+    (["network=lstm"], "unknown network 'lstm'; valid choices: gated, standard"),
+    (["strategy=paired,third"], "unknown strategy 'third'; valid choices: paired, per_behaviour"),
+    (["experiment=paper"], "unknown experiment 'paper'; valid choices: paper_ant, paper_hopper, quickstart"),
+    (["es.sigma=0"], "es.sigma=0.0 must be > 0"),
+    (["es.sigma=-0.1"], "es.sigma=-0.1 must be > 0"),
+    (["budget_steps=-5"], "budget_steps=-5 must be > 0"),
+    (["es.pairs=abc"], "Value 'abc' of type 'str' could not be converted to Integer"),
+    (["es.sigmaa=1"], "unknown key 'es.sigmaa'; valid keys under es: "),
+    (["lr=0.1"], "unknown key 'lr'; valid keys: "),
+    (["network.split=half", "network=gated"], "unknown network.split 'half'; valid choices: paper, reference_code"),
+    (["env.reward_variant=code"], "unknown env.reward_variant 'code'; valid choices: paper, reference_code"),
+    (["device=tpu"], "unknown device 'tpu'; valid choices: auto, cpu, cuda:N"),
+    (["seed=1,2,x"], "Value 'x' of type 'str' could not be converted to Integer"),
+  ],
+)
+def test_bad_input_is_one_clear_line(args, message):
+  with pytest.raises(UsageError) as e:
+    check_overrides(args)
+  assert message in str(e.value) and "\n" not in str(e.value)
+
+
+def test_bad_input_exits_2_without_traceback_or_run_dir(tmp_path):
+  p = cli(["env=walker"], tmp_path)
+  assert p.returncode == 2
+  lines = [ln for ln in p.stderr.splitlines() if ln.strip() and "Warp CUDA warning" not in ln]
+  assert lines == ["warpevo-train: error: unknown env 'walker'; valid choices: ant, hopper"]
+  assert not (tmp_path / "runs").exists()
+
+
+def test_multirun_writes_every_job(tmp_path):
+  p = cli(["-m", "strategy=paired,per_behaviour", *TINY, "max_generations=1", f"hydra.sweep.dir={tmp_path}/sweep"], tmp_path)
+  assert p.returncode == 0, p.stderr
+  for job in ("0", "1"):
+    summary = json.loads((tmp_path / "sweep" / job / "summary.json").read_text())
+    assert summary["replications"][0]["generations"] == 1
+  assert not (tmp_path / "runs").exists()
