@@ -6,6 +6,7 @@ from pathlib import Path
 
 ROOT = Path(__file__).resolve().parents[1]
 os.environ.setdefault("WARP_CACHE_PATH", str(ROOT / ".cache" / "warp"))
+os.environ.setdefault("MUJOCO_GL", "egl")  # headless rendering (replay); read at mujoco's first import
 
 import numpy as np  # noqa: E402
 import pytest  # noqa: E402

@@ -92,3 +92,18 @@ def test_obs_statistics_sum_what_the_policy_saw():
   assert res.obs_sum[1].sum() == 0 and res.obs_sumsq[0].sum() > 0
   # Behaviour inputs are constant: their sums are count · value.
   np.testing.assert_allclose(res.obs_sum[0, -2], 5.0 * res.obs_count[0])
+
+
+def test_recorded_trajectory_is_the_episode():
+  from warpevo.rollout import Trajectory
+
+  r = make_rollout("hopper", 4, max_steps=60)
+  params = random_params(r.net, 4)
+  plain = evaluate(r, params, np.arange(4))
+  traj = Trajectory()
+  rec = evaluate(r, params, np.arange(4), trajectory=traj)
+  np.testing.assert_array_equal(rec.returns, plain.returns)
+  for w in range(4):
+    t = traj.world(w)
+    assert len(t["obs"]) == len(t["qpos"]) == len(t["ctrl"]) == plain.lengths[w]
+    assert t["qpos"][:, 1].max() < 1.0  # never the parked pose

@@ -183,3 +183,10 @@ def register() -> None:
 
 def to_dict(cfg: Config) -> dict:
   return dataclasses.asdict(cfg)
+
+
+def from_dict(data: dict) -> Config:
+  """The typed config back from ``to_dict``'s output (as logged in a run's /run message)."""
+  from omegaconf import OmegaConf
+
+  return OmegaConf.to_object(OmegaConf.merge(OmegaConf.structured(Config), data))

@@ -49,6 +49,22 @@ class RolloutResult:
     return (self.reasons == REASONS.index("nonfinite")) | (self.reasons == REASONS.index("overflow"))
 
 
+@dataclasses.dataclass
+class Trajectory:
+  """Per control step, lists of (nworld, …) arrays: the observation acted on, which worlds were live, the
+  controls applied and the qpos after the physics (before a finished world is parked)."""
+
+  obs: list = dataclasses.field(default_factory=list)
+  live: list = dataclasses.field(default_factory=list)
+  ctrl: list = dataclasses.field(default_factory=list)
+  qpos: list = dataclasses.field(default_factory=list)
+
+  def world(self, w: int) -> dict[str, np.ndarray]:
+    """World w's live steps: obs (T, nobs), ctrl (T, nu), qpos (T, nq)."""
+    live = np.array([m[w] for m in self.live], dtype=bool)
+    return {k: np.array([a[w] for a in getattr(self, k)])[live] for k in ("obs", "ctrl", "qpos")}
+
+
 @dataclasses.dataclass(frozen=True)
 class EnvLayout:
   """What the kernels need to know of a model, read off the compiled MuJoCo model."""
@@ -196,7 +212,7 @@ class Rollout:
       [net.nhidden, net.ngated, self.noise_std, self.params, self.obs, self.norm_mean, self.norm_std, self.world_group, self.noise_seed, self.lengths, self.done, self.hidden, self.d.ctrl],
     )
 
-  def _after_physics(self) -> None:
+  def _after_physics(self, trajectory: "Trajectory | None" = None) -> None:
     L, env, n = self.layout, self.env, self.nworld
     self._observe()
     self._launch(
@@ -204,6 +220,8 @@ class Rollout:
       n,
       [env.reward_kind, env.root_kind, wp.vec3(*L.root_offset), L.z_initial, wp.vec2(*env.target), L.dt, self.joint_qposadr, self.joint_lower, self.joint_upper, self.weights_wp, self.d.qpos, self.d.ctrl, self.behaviour, self.done, self.track, self.returns, self.term_sums],
     )
+    if trajectory is not None:  # the state the reward saw, before a finished world is parked
+      trajectory.qpos.append(self.d.qpos.numpy().copy())
     self._launch(
       termination.terminate,
       n,
@@ -212,12 +230,17 @@ class Rollout:
     self.feet.zero_()
     self._launch(contacts.feet_contact, self.d.naconmax, [L.floor_geom, self.geom_foot, self.d.nacon, self.d.contact.geom, self.d.contact.worldid, self.done, self.feet])
 
-  def control_step(self) -> None:
-    """One control step of every world (launches only)."""
+  def control_step(self, trajectory: "Trajectory | None" = None) -> None:
+    """One control step of every world (launches only, unless recording a trajectory)."""
+    if trajectory is not None:
+      trajectory.obs.append(self.obs.numpy().copy())
+      trajectory.live.append(self.done.numpy() == 0)
     self._act()
+    if trajectory is not None:
+      trajectory.ctrl.append(self.d.ctrl.numpy().copy())
     for _ in range(self.substeps):
       mjw.step(self.m, self.d)
-    self._after_physics()
+    self._after_physics(trajectory)
 
   def _chunk(self) -> None:
     for _ in range(self.chunk):
@@ -248,10 +271,12 @@ class Rollout:
     collect: np.ndarray | None = None,
     active: np.ndarray | None = None,
     action_noise: float = 0.0,
+    trajectory: "Trajectory | None" = None,
   ) -> RolloutResult:
     """Runs one episode in every active world. params (nworld, nparam); behaviour, reset_seed, noise_seed,
     world_group, collect, active (nworld,); norm_mean/std (ngroup, nobs), identity when None. Inactive
-    worlds report length 0 and return 0."""
+    worlds report length 0 and return 0. With a ``trajectory``, the steps run eagerly and are recorded into
+    it (for replay and analysis: one host copy per step)."""
     n, L = self.nworld, self.layout
     if params.shape != (n, self.net.nparam):
       raise ValueError(f"params has shape {params.shape}; expected {(n, self.net.nparam)}")
@@ -272,8 +297,13 @@ class Rollout:
       self._reset()
     steps = 0
     while steps < self.env_cfg.max_steps:
-      self._run_chunk()
-      steps += self.chunk
+      if trajectory is None:
+        self._run_chunk()
+        steps += self.chunk
+      else:
+        with wp.ScopedDevice(self.device):
+          self.control_step(trajectory)
+        steps += 1
       if int(self.ndone.numpy()[0]) >= n:
         break
     # Copies: on the CPU .numpy() is a view of memory the next evaluate() overwrites.

@@ -81,6 +81,39 @@ def _progress(gen_stats: list, budget: int, started: float) -> str:
   return f"gen {gen:5d} | steps {steps.mean() / 1e6:8.3f}M/{budget / 1e6:.1f}M | best {np.nanmean(best):8.1f} | best post {post_s:>8} | {per_gen:6.3f} s/gen | ETA {eta:7.0f} s"
 
 
+def _log_episode(log: RunLog, trainer, ep: dict, start_ns: int) -> None:
+  """One /rollout message and the episode's body poses on Foxglove's transforms channel, timed from
+  start_ns at the control rate, behaviour 2 after behaviour 1."""
+  import mujoco
+
+  from .log.schemas import FOXGLOVE_TOPIC
+
+  mjm = trainer.rollout.mjm
+  L = trainer.rollout.layout
+  d = mujoco.MjData(mjm)
+  torso = np.zeros((ep["length"], 6))
+  t0 = start_ns + ep["behaviour"] * int((trainer.cfg.env.max_steps * L.dt + 1.0) * 1e9)
+  for i, q in enumerate(ep["qpos"]):
+    d.qpos[:] = q
+    mujoco.mj_kinematics(mjm, d)
+    quat = d.xquat[1]
+    w, x, y, z = quat
+    torso[i, :3] = d.xpos[1]
+    torso[i, 3:] = (np.arctan2(2 * (w * x + y * z), 1 - 2 * (x * x + y * y)), np.arcsin(np.clip(2 * (w * y - z * x), -1, 1)), np.arctan2(2 * (w * z + x * y), 1 - 2 * (y * y + z * z)))
+    ns = t0 + int(round(i * L.dt * 1e9))
+    stamp = {"sec": ns // 1_000_000_000, "nsec": ns % 1_000_000_000}
+    transforms = [
+      {"timestamp": stamp, "parent_frame_id": "world", "child_frame_id": mjm.body(b).name, "translation": dict(zip("xyz", map(float, d.xpos[b]))), "rotation": dict(zip("wxyz", map(float, d.xquat[b])))}
+      for b in range(1, mjm.nbody)
+    ]
+    log.write(FOXGLOVE_TOPIC, {"transforms": transforms}, log_time=ns)
+  log.write("/rollout", {
+    "behaviour": ep["behaviour"] + 1, "return": ep["return"], "length": ep["length"], "dt": L.dt,
+    "torso": encode(torso), "joints": encode(ep["qpos"][:, L.joint_qposadr]), "ctrl": encode(ep["ctrl"]),
+  })
+  log.flush()
+
+
 def run(cfg: Config, out_dir: str) -> list[dict]:
   """Trains cfg.replications replications into out_dir; returns their summaries."""
   from .device import resolve
@@ -95,6 +128,7 @@ def run(cfg: Config, out_dir: str) -> list[dict]:
   logs = {}
   for rep in trainer.reps:
     logs[rep.index] = RunLog(os.path.join(out_dir, f"seed_{rep.seed}.mcap"))
+    logs[rep.index].metadata("warpevo", info)
     logs[rep.index].write("/run", {"config": to_dict(cfg), "versions": info, "replication": rep.index, "seed": rep.seed, "nparam": trainer.net.nparam, "nobs": trainer.net.nin, "terms": list(trainer.env.terms)})
     logs[rep.index].flush()
   if not cfg.quiet:
@@ -109,6 +143,11 @@ def run(cfg: Config, out_dir: str) -> list[dict]:
       log.flush()
     if done and not cfg.quiet:
       print(_progress(done, cfg.budget_steps, started), flush=True)
+  episodes = trainer.best_episodes()
+  start_ns = time.time_ns()
+  for rep in trainer.reps:
+    for ep in episodes.get(rep.index, []):
+      _log_episode(logs[rep.index], trainer, ep, start_ns)
   summaries = []
   for rep in trainer.reps:
     s = rep.summary()

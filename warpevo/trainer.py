@@ -23,11 +23,18 @@ from .es import openai
 from .es.normalizer import Normalizer
 from .network import NetworkSpec
 from . import physics
-from .rollout import REASONS, EnvLayout, Rollout, RolloutResult
+from .rollout import REASONS, EnvLayout, Rollout, RolloutResult, Trajectory
 from .strategies import get_strategy
 
 POST_SEED_OFFSET = 100000
 _SEED_MAX = 2**31 - 1
+
+
+def post_seeds(seed: int, episodes: int) -> tuple[np.ndarray, np.ndarray]:
+  """(reset seeds, action-noise seeds) of a replication's post-evaluation episodes: the same every
+  generation (fixed initial conditions), drawn from seed + POST_SEED_OFFSET."""
+  rng = np.random.default_rng(seed + POST_SEED_OFFSET)
+  return rng.integers(_SEED_MAX, size=episodes), rng.integers(_SEED_MAX, size=episodes)
 
 
 @dataclasses.dataclass
@@ -62,9 +69,7 @@ class Replication:
     self.rng = np.random.default_rng(seed)
     self.es = openai.ESState.init(net.init(self.rng, cfg.network.init_norm_hidden, cfg.network.init_norm_out))
     self.norm = Normalizer.init(net.nin, cfg.es.normalizer_var_floor)
-    post_rng = np.random.default_rng(seed + POST_SEED_OFFSET)
-    self.post_reset_seed = post_rng.integers(_SEED_MAX, size=cfg.strategy.post_episodes)
-    self.post_noise_seed = post_rng.integers(_SEED_MAX, size=cfg.strategy.post_episodes)
+    self.post_reset_seed, self.post_noise_seed = post_seeds(seed, cfg.strategy.post_episodes)
     self.generation = 0
     self.steps = 0
     self.training = True  # still evolving
@@ -240,6 +245,32 @@ class Trainer:
       if stats is not None:
         done.append((rep, stats))
     return done
+
+  def best_episodes(self) -> dict[int, list[dict]]:
+    """Per replication with a post-evaluated policy: one recorded episode per behaviour of its best
+    post-evaluation policy, on that post-evaluation's first initial conditions (one eager batch)."""
+    W = self.slot
+    x = self._inputs([Batch(None, None, None, r.norm.mean, r.norm.std, None) for r in self.reps])
+    worlds = {}
+    for rep in self.reps:
+      if rep.best_post.theta is None:
+        continue
+      x["norm_mean"][rep.index], x["norm_std"][rep.index] = rep.best_post.norm_mean, rep.best_post.norm_std
+      for b in range(BEHAVIOURS):
+        w = rep.index * W + b
+        x["params"][w], x["behaviour"][w], x["active"][w] = rep.best_post.theta, b, 1
+        x["reset_seed"][w], x["noise_seed"][w] = rep.post_reset_seed[0], rep.post_noise_seed[0]
+        worlds[(rep.index, b)] = w
+    if not worlds:
+      return {}
+    traj = Trajectory()
+    res = self.rollout.evaluate(
+      x["params"], x["behaviour"], x["reset_seed"], x["noise_seed"], x["world_group"], x["norm_mean"], x["norm_std"], None, x["active"], self.cfg.network.action_noise, trajectory=traj
+    )
+    out: dict[int, list[dict]] = {}
+    for (k, b), w in worlds.items():
+      out.setdefault(k, []).append({"behaviour": b, "return": float(res.returns[w]), "length": int(res.lengths[w])} | traj.world(w))
+    return out
 
   @property
   def running(self) -> bool:

@@ -59,6 +59,18 @@ CHANNELS: dict[str, dict] = {
       "best": {"type": "object", "description": "best training and post-evaluation records"},
     },
   },
+  "/rollout": {
+    "name": "Rollout",
+    "description": "At the end, per behaviour: the best policy's episode, step by step (also shown in Foxglove through /foxglove/transforms).",
+    "properties": {
+      "behaviour": {"type": "integer", "description": "commanded behaviour, 1 or 2"},
+      "return": _NUMBER, "length": {"type": "integer"},
+      "dt": {"type": "number", "description": "seconds per control step"},
+      "torso": _ARRAY | {"description": "(length, 6): x, y, z (m), roll, pitch, yaw (rad)"},
+      "joints": _ARRAY | {"description": "(length, njoint): actuated joint angles (rad), in action order"},
+      "ctrl": _ARRAY | {"description": "(length, nu): actions applied, in [−1, 1]"},
+    },
+  },
   "/summary": {
     "name": "Summary",
     "description": "At the end: the replication's results.",
@@ -81,3 +93,17 @@ def schema_name(topic: str) -> str:
 def schema_bytes(topic: str) -> bytes:
   c = CHANNELS[topic]
   return json.dumps({"$schema": "https://json-schema.org/draft/2020-12/schema", "title": schema_name(topic), "description": c["description"], "type": "object", "properties": c["properties"]}).encode()
+
+
+# Foxglove's own schema, so its 3D panel shows the best policy's episodes: one message per control step with
+# every body's pose in the "world" frame, at the control rate, behaviour 2's episode after behaviour 1's.
+FOXGLOVE_TOPIC = "/foxglove/transforms"
+FOXGLOVE_TRANSFORMS = "foxglove.FrameTransforms"
+_VEC = {"type": "object", "properties": {k: {"type": "number"} for k in "xyz"}}
+_QUAT = {"type": "object", "properties": {k: {"type": "number"} for k in "xyzw"}}
+_TIME = {"type": "object", "properties": {"sec": {"type": "integer"}, "nsec": {"type": "integer"}}}
+
+
+def foxglove_bytes() -> bytes:
+  transform = {"type": "object", "properties": {"timestamp": _TIME, "parent_frame_id": {"type": "string"}, "child_frame_id": {"type": "string"}, "translation": _VEC, "rotation": _QUAT}}
+  return json.dumps({"title": FOXGLOVE_TRANSFORMS, "type": "object", "properties": {"transforms": {"type": "array", "items": transform}}}).encode()

@@ -30,16 +30,22 @@ class RunLog:
   def __init__(self, path: str):
     self.path = path
     self._file = open(path, "wb")
-    self._writer = Writer(self._file, chunk_size=64 * 1024, compression=CompressionType.ZSTD)
+    # No summary offsets: mcap 1.6 writes some for index groups it leaves empty, which MCAP's doctor flags.
+    self._writer = Writer(self._file, chunk_size=64 * 1024, compression=CompressionType.ZSTD, use_summary_offsets=False)
     self._writer.start(profile="", library="warpevo")
     self._channels = {}
     for topic in schemas.CHANNELS:
       sid = self._writer.register_schema(name=schemas.schema_name(topic), encoding="jsonschema", data=schemas.schema_bytes(topic))
       self._channels[topic] = self._writer.register_channel(topic=topic, message_encoding="json", schema_id=sid)
+    sid = self._writer.register_schema(name=schemas.FOXGLOVE_TRANSFORMS, encoding="jsonschema", data=schemas.foxglove_bytes())
+    self._channels[schemas.FOXGLOVE_TOPIC] = self._writer.register_channel(topic=schemas.FOXGLOVE_TOPIC, message_encoding="json", schema_id=sid)
     self._sequence = 0
 
-  def write(self, topic: str, message: dict) -> None:
-    now = time.time_ns()
+  def metadata(self, name: str, values: dict) -> None:
+    self._writer.add_metadata(name, {k: str(v) for k, v in values.items()})
+
+  def write(self, topic: str, message: dict, log_time: int | None = None) -> None:
+    now = time.time_ns() if log_time is None else log_time
     self._writer.add_message(self._channels[topic], log_time=now, publish_time=now, data=json.dumps(_clean(message)).encode(), sequence=self._sequence)
     self._sequence += 1
 

@@ -5,13 +5,21 @@
 <mujoco model="ant">
   <compiler angle="degree" inertiafromgeom="true"/>
   <option timestep="0.004125" gravity="0 0 -9.8"/>
+  <visual>
+    <headlight ambient="0.4 0.4 0.4" diffuse="0.6 0.6 0.6"/>
+  </visual>
+  <asset>
+    <texture name="grid" type="2d" builtin="checker" rgb1="0.2 0.3 0.4" rgb2="0.1 0.15 0.2" width="512" height="512"/>
+    <material name="grid" texture="grid" texrepeat="1 1" texuniform="true" reflectance="0.1"/>
+  </asset>
   <default>
     <joint damping="0" armature="0" limited="true"/>
-    <geom type="capsule" density="1000" friction="0.8 0.1 0.1" contype="1" conaffinity="0" condim="3"/>
+    <geom type="capsule" density="1000" friction="0.8 0.1 0.1" contype="1" conaffinity="0" condim="3" rgba="0.8 0.6 0.4 1"/>
     <motor ctrllimited="true" ctrlrange="-1 1" gear="250"/>
   </default>
   <worldbody>
-    <geom name="floor" type="plane" size="0 0 0.05" pos="0 0 0" contype="0" conaffinity="1"/>
+    <geom name="floor" type="plane" size="0 0 0.05" pos="0 0 0" contype="0" conaffinity="1" material="grid"/>
+    <light pos="0 0 6" dir="0 0 -1" directional="true"/>
     <body name="torso" pos="0 0 0.75">
       <freejoint name="root"/>
       <geom name="torso_geom" type="sphere" size="0.25"/>

@@ -1,0 +1,46 @@
+"""CUDA: the captured-graph rollout agrees with the CPU's eager launches, replays deterministically, and
+training runs end to end. Marked ``gpu``: skipped without a CUDA device."""
+
+import numpy as np
+import pytest
+
+from conftest import make_rollout, random_params
+from warpevo.config import Config, EnvConfig, StrategyConfig
+from warpevo.trainer import Trainer
+
+pytestmark = pytest.mark.gpu
+
+
+@pytest.mark.parametrize("env", ["hopper", "ant"])
+def test_cuda_graph_rollout_matches_cpu(env):
+  n = 64
+  cpu = make_rollout(env, n, max_steps=15)
+  gpu = make_rollout(env, n, max_steps=15, device="cuda:0")
+  assert gpu.use_graph
+  params = random_params(cpu.net, n, scale=0.2)
+  seeds = np.arange(n)
+  a = cpu.evaluate(params, seeds % 2, seeds, seeds + 7, action_noise=0.01)
+  b = gpu.evaluate(params, seeds % 2, seeds, seeds + 7, action_noise=0.01)
+  np.testing.assert_array_equal(a.lengths, b.lengths)
+  np.testing.assert_allclose(b.returns, a.returns, rtol=1e-3, atol=1e-2)
+  np.testing.assert_allclose(b.term_sums, a.term_sums, rtol=1e-3, atol=1e-2)
+
+
+def test_cuda_graph_replays_and_stops_early():
+  n = 256
+  r = make_rollout("hopper", n, max_steps=500, device="cuda:0")
+  params = np.zeros((n, r.net.nparam))  # every Hopper falls within ~60 steps
+  seeds = np.arange(n)
+  a = r.evaluate(params, seeds % 2, seeds, seeds, action_noise=0.01)
+  b = r.evaluate(params, seeds % 2, seeds, seeds, action_noise=0.01)
+  assert a.lengths.max() < 200 and np.all(a.reasons == 1)
+  np.testing.assert_array_equal(a.lengths, b.lengths)
+  np.testing.assert_allclose(a.returns, b.returns, rtol=1e-5, atol=1e-5)
+
+
+def test_training_on_cuda():
+  cfg = Config(env=EnvConfig(name="hopper", max_steps=100), strategy=StrategyConfig(name="paired"), replications=3, max_generations=3, device="cuda:0")
+  t = Trainer(cfg, "cuda:0")
+  t.run()
+  for rep in t.reps:
+    assert rep.generation == 3 and rep.steps > 0 and np.isfinite(rep.best_post.fitness)

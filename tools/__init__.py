@@ -1,0 +1,1 @@
+"""Tools that read warpevo runs (installed as ``warpevo.tools``): inspect, report, replay, bench."""

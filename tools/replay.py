@@ -1,0 +1,169 @@
+"""``warpevo-replay RUN.mcap``: re-simulates a run's best policy (best post-evaluation) for each behaviour.
+
+Prints the returns of the post-evaluation episodes (on the CPU, a CPU run's are reproduced exactly), the
+behaviour-differentiation matrix and the modularity analysis (see warpevo.analysis), and writes into
+``--out`` (default: beside the log, ``replay_seed_<seed>/``): ``behaviour_<b>.gif`` and
+``behaviour_<b>.png`` (a filmstrip) per behaviour, ``modularity.png`` (heat-map) and ``replay.json``.
+Rendering is headless with MuJoCo's EGL backend (``MUJOCO_GL=egl``: Mesa's software EGL on a CPU machine,
+the NVIDIA driver's on a GPU one); ``--no-render`` skips it.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import sys
+from pathlib import Path
+
+os.environ.setdefault("MUJOCO_GL", "egl")  # read when mujoco is first imported: before warpevo's imports
+
+import numpy as np
+
+from warpevo.log.arrays import decode
+from warpevo.log.reader import read
+
+FRAMES = 8  # filmstrip frames
+
+
+def best_policy(rec) -> tuple[np.ndarray, np.ndarray, np.ndarray] | None:
+  """(theta, norm mean, norm std) of the best post-evaluation: the summary's, else the last checkpoint's."""
+  if rec.summary and rec.summary.get("best_post_theta"):
+    s = rec.summary
+    return decode(s["best_post_theta"]), decode(s["best_post_norm_mean"]), decode(s["best_post_norm_std"])
+  for ck in reversed(rec.checkpoints):
+    b = ck["best"]["best_post"]
+    if "theta" in b:
+      return decode(b["theta"]), decode(b["norm_mean"]), decode(b["norm_std"])
+  return None
+
+
+def render(mjm, qpos: np.ndarray, path_gif: Path, path_png: Path, every: int = 4, size=(240, 320)) -> None:
+  import mujoco
+  from PIL import Image
+
+  d = mujoco.MjData(mjm)
+  renderer = mujoco.Renderer(mjm, *size)
+  cam = mujoco.MjvCamera()
+  cam.distance, cam.elevation, cam.azimuth = 4.0, -15.0, 90.0
+  frames = []
+  for q in qpos[::every]:
+    d.qpos[:] = q
+    mujoco.mj_forward(mjm, d)
+    cam.lookat[:] = d.xpos[1]
+    renderer.update_scene(d, camera=cam)
+    frames.append(Image.fromarray(renderer.render()))
+  renderer.close()
+  frames[0].save(path_gif, save_all=True, append_images=frames[1:], duration=int(1000 * 0.0165 * every), loop=0)
+  pick = [frames[i] for i in np.linspace(0, len(frames) - 1, min(FRAMES, len(frames))).astype(int)]
+  strip = Image.new("RGB", (size[1] * len(pick), size[0]))
+  for i, f in enumerate(pick):
+    strip.paste(f, (i * size[1], 0))
+  strip.save(path_png)
+
+
+def heatmap(usage: dict, path: Path) -> None:
+  import matplotlib
+
+  matplotlib.use("Agg")
+  import matplotlib.pyplot as plt
+
+  cols = [("activation", "mean |a|")] + ([("gate", "mean gate")] if "gate" in usage else [])
+  fig, axes = plt.subplots(1, len(cols), figsize=(3 * len(cols), 6), squeeze=False)
+  for ax, (key, title) in zip(axes[0], cols):
+    im = ax.imshow(usage[key], aspect="auto", cmap="viridis")
+    ax.set_xticks([0, 1], ["behaviour 1", "behaviour 2"])
+    ax.set_ylabel("hidden unit")
+    ax.set_title(title)
+    fig.colorbar(im, ax=ax)
+  fig.tight_layout()
+  fig.savefig(path, dpi=110)
+  plt.close(fig)
+
+
+def replay(path: str, out: str | None, device: str, episodes: int, draw: bool) -> dict:
+  from warpevo import analysis
+  from warpevo.config import from_dict
+  from warpevo.envs import BEHAVIOURS, get_env
+  from warpevo.network import NetworkSpec
+  from warpevo.rollout import EnvLayout, Rollout, Trajectory
+  from warpevo import physics
+  from warpevo.trainer import post_seeds
+
+  rec = read(path)
+  if rec.run is None:
+    raise ValueError(f"{path!r} is not a warpevo run log ({rec.truncated})")
+  policy = best_policy(rec)
+  if policy is None:
+    raise ValueError(f"{path!r} holds no post-evaluated policy yet")
+  theta, mean, std = policy
+  cfg = from_dict(rec.config)
+  env = get_env(cfg.env.name)
+  layout = EnvLayout.read(env, physics.load_model(env, cfg.physics), cfg.physics.substeps)
+  net = NetworkSpec.build(cfg.network, layout.nobs, layout.nact)
+  post = cfg.strategy.post_episodes
+  extra = max(episodes - post, 0) * BEHAVIOURS
+  n = post + extra
+  r = Rollout(env, cfg.env, cfg.physics, net, n, device, cfg.rollout)
+  reset_seed, noise_seed = post_seeds(rec.run["seed"], post)
+  rng = np.random.default_rng(rec.run["seed"] + 7)
+  behaviour = np.concatenate([np.arange(post) % BEHAVIOURS, np.arange(extra) % BEHAVIOURS])
+  traj = Trajectory()
+  res = r.evaluate(
+    np.tile(theta, (n, 1)), behaviour, np.concatenate([reset_seed, rng.integers(2**31 - 1, size=extra)]), np.concatenate([noise_seed, rng.integers(2**31 - 1, size=extra)]),
+    norm_mean=mean[None], norm_std=std[None], action_noise=cfg.network.action_noise, trajectory=traj,
+  )
+  m = analysis.behaviour_matrix(res.term_sums, behaviour, r.weights)
+  obs = [np.concatenate([traj.world(w)["obs"] for w in range(n) if behaviour[w] == b]) for b in range(BEHAVIOURS)]
+  usage = analysis.unit_usage(net, theta, mean, std, obs)
+  result = {
+    "run": path,
+    "post_evaluation_returns": res.returns[:post].tolist(),
+    "post_evaluation_fitness": float(res.returns[:post].mean()),
+    "logged_best_post_fitness": rec.summary["best_post_fitness"] if rec.summary else None,
+    "lengths": res.lengths.tolist(),
+    "behaviour_matrix": m.tolist(),
+    "differentiation": analysis.differentiation(m),
+    "separation_activation": analysis.separation(usage["activation"]),
+    "separation_gate": analysis.separation(usage["gate"]) if "gate" in usage else None,
+  }
+  outdir = Path(out) if out else Path(path).parent / f"replay_seed_{rec.run['seed']}"
+  outdir.mkdir(parents=True, exist_ok=True)
+  heatmap(usage, outdir / "modularity.png")
+  if draw:
+    for b in range(BEHAVIOURS):
+      w = int(np.flatnonzero(behaviour == b)[0])
+      render(r.mjm, traj.world(w)["qpos"], outdir / f"behaviour_{b + 1}.gif", outdir / f"behaviour_{b + 1}.png")
+  (outdir / "replay.json").write_text(json.dumps(result, indent=2))
+  result["out"] = str(outdir)
+  return result
+
+
+def main(argv: list[str] | None = None) -> int:
+  p = argparse.ArgumentParser(prog="warpevo-replay", description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+  p.add_argument("run", help="a seed_<seed>.mcap file")
+  p.add_argument("--out", help="output directory")
+  p.add_argument("--device", default="cpu", help="cpu (default) or cuda:N")
+  p.add_argument("--episodes", type=int, default=8, help="episodes per behaviour for the matrix and modularity (the post-evaluation's first)")
+  p.add_argument("--no-render", action="store_true")
+  a = p.parse_args(argv)
+  if not os.path.isfile(a.run):
+    print(f"warpevo-replay: error: no such file: {a.run!r}", file=sys.stderr)
+    return 2
+  try:
+    res = replay(a.run, a.out, a.device, a.episodes, not a.no_render)
+  except ValueError as e:
+    print(f"warpevo-replay: error: {e}", file=sys.stderr)
+    return 2
+  print(f"post-evaluation returns: {', '.join(f'{x:.2f}' for x in res['post_evaluation_returns'])} (fitness {res['post_evaluation_fitness']:.2f}; logged {res['logged_best_post_fitness']})")
+  m = res["behaviour_matrix"]
+  print("behaviour matrix (rows: commanded, columns: reward of behaviour 1, 2):")
+  for c in range(2):
+    print(f"  behaviour {c + 1}: {m[c][0]:10.2f} {m[c][1]:10.2f}")
+  print(f"differentiation {res['differentiation']:.2f}; unit separation {res['separation_activation']:.3f}" + (f", gate separation {res['separation_gate']:.3f}" if res["separation_gate"] is not None else ""))
+  print(f"written: {res['out']}")
+  return 0
+
+
+if __name__ == "__main__":
+  sys.exit(main())

@@ -1,0 +1,147 @@
+"""``warpevo-report DIR…``: the study's table, statistics and figures from run directories.
+
+Finds every ``seed_*.mcap`` under the given directories (a run dir, a multirun dir, or several), groups the
+replications by condition (env, network, strategy), and writes into ``--out`` (default ``DIR/report``):
+``report.md`` (per condition n, mean, population sd, median of best post-evaluation fitness, the paper's
+numbers where the condition matches, Mann–Whitney U, p and rank-biserial effect size between conditions
+of the same env), ``curves.png`` (best post-evaluation fitness over steps, mean ± sd band per condition)
+and ``boxplot.png``.
+"""
+
+from __future__ import annotations
+
+import argparse
+import os
+import sys
+import warnings
+from collections import defaultdict
+from pathlib import Path
+
+import numpy as np
+
+from warpevo.log.reader import RunRecord, read
+from warpevo.stats import PAPER, Summary, compare
+
+
+def condition(rec: RunRecord) -> tuple[str, str, str]:
+  c = rec.config
+  net = c["network"]["type"] + (f"-{c['network']['split']}" if c["network"]["type"] == "gated" and c["network"]["split"] != "paper" else "")
+  return (c["env"]["name"], net, c["strategy"]["name"])
+
+
+def final_fitness(rec: RunRecord) -> float | None:
+  """Best post-evaluation fitness: the summary's, else (a cut run) the last generation's."""
+  if rec.summary is not None:
+    return rec.summary["best_post_fitness"]
+  values = [g["best_post_fitness"] for g in rec.generations if g["best_post_fitness"] is not None]
+  return values[-1] if values else None
+
+
+def collect(dirs: list[str]) -> dict[tuple, list[RunRecord]]:
+  groups: dict[tuple, list[RunRecord]] = defaultdict(list)
+  for d in dirs:
+    paths = [Path(d)] if Path(d).is_file() else sorted(Path(d).rglob("seed_*.mcap"))
+    for p in paths:
+      rec = read(str(p))
+      if rec.run is not None and final_fitness(rec) is not None:
+        groups[condition(rec)].append(rec)
+  return dict(sorted(groups.items()))
+
+
+def curve(rec: RunRecord, grid: np.ndarray) -> np.ndarray:
+  steps = np.array([g["steps"] for g in rec.generations], float)
+  best = np.array([np.nan if g["best_post_fitness"] is None else g["best_post_fitness"] for g in rec.generations], float)
+  idx = np.searchsorted(steps, grid, side="right") - 1
+  out = np.where(idx >= 0, best[np.clip(idx, 0, None)], np.nan)
+  out[grid > steps[-1]] = np.nan
+  return out
+
+
+def figures(groups: dict, out: Path) -> list[str]:
+  import matplotlib
+
+  matplotlib.use("Agg")
+  import matplotlib.pyplot as plt
+
+  names = []
+  fig, axes = plt.subplots(1, len({k[0] for k in groups}), figsize=(6 * len({k[0] for k in groups}), 4), squeeze=False)
+  envs = sorted({k[0] for k in groups})
+  for ax, env in zip(axes[0], envs):
+    for key, recs in groups.items():
+      if key[0] != env:
+        continue
+      top = max(r.generations[-1]["steps"] for r in recs)
+      grid = np.linspace(0, top, 200)
+      ys = np.array([curve(r, grid) for r in recs])
+      with warnings.catch_warnings():  # grid points no replication reached yet are NaN
+        warnings.simplefilter("ignore", RuntimeWarning)
+        mean, sd = np.nanmean(ys, 0), np.nanstd(ys, 0)
+      (line,) = ax.plot(grid / 1e6, mean, label=f"{key[1]} / {key[2]} (n={len(recs)})")
+      ax.fill_between(grid / 1e6, mean - sd, mean + sd, color=line.get_color(), alpha=0.2)
+    ax.set_title(env)
+    ax.set_xlabel("steps (millions)")
+    ax.set_ylabel("best post-evaluation fitness")
+    ax.legend(fontsize=8)
+  fig.tight_layout()
+  fig.savefig(out / "curves.png", dpi=120)
+  plt.close(fig)
+  names.append("curves.png")
+  fig, ax = plt.subplots(figsize=(max(4, 1.6 * len(groups)), 4))
+  ax.boxplot([[final_fitness(r) for r in recs] for recs in groups.values()])
+  ax.set_xticks(range(1, len(groups) + 1), ["\n".join(k) for k in groups], fontsize=8)
+  ax.set_ylabel("best post-evaluation fitness")
+  fig.tight_layout()
+  fig.savefig(out / "boxplot.png", dpi=120)
+  plt.close(fig)
+  names.append("boxplot.png")
+  return names
+
+
+def markdown(groups: dict, figs: list[str]) -> str:
+  lines = ["# warpevo report", "", "Best post-evaluation fitness per replication, grouped by condition. Population sd (ddof 0), as the study reported.", ""]
+  lines += ["| env | network | strategy | n | mean | sd | median | min | max | paper (n, mean, sd) |", "|---|---|---|---|---|---|---|---|---|---|"]
+  for key, recs in groups.items():
+    s = Summary.of([final_fitness(r) for r in recs])
+    paper = PAPER.get(key)
+    ptxt = "—" if paper is None else f"{paper[0]}, {paper[1]:.2f}, " + ("—" if paper[2] is None else f"{paper[2]:.2f}")
+    lines.append(f"| {key[0]} | {key[1]} | {key[2]} | {s.n} | {s.mean:.2f} | {s.sd:.2f} | {s.median:.2f} | {s.minimum:.2f} | {s.maximum:.2f} | {ptxt} |")
+  keys = list(groups)
+  pairs = [(a, b) for i, a in enumerate(keys) for b in keys[i + 1 :] if a[0] == b[0]]
+  if pairs:
+    lines += ["", "Mann–Whitney U (two-sided) between conditions of one env; effect: rank-biserial r = 2U/(n1·n2) − 1 (> 0: the first is larger).", ""]
+    lines += ["| first | second | U | p | effect r |", "|---|---|---|---|---|"]
+    for a, b in pairs:
+      c = compare([final_fitness(r) for r in groups[a]], [final_fitness(r) for r in groups[b]])
+      lines.append(f"| {' / '.join(a)} | {' / '.join(b)} | {c.u:.1f} | {c.p:.4g} | {c.effect:+.3f} |")
+  incomplete = [r.path for recs in groups.values() for r in recs if not r.complete]
+  if incomplete:
+    lines += ["", f"Incomplete runs (last recorded best post-evaluation used): {', '.join(incomplete)}"]
+  lines += ["", "warpevo's progress rewards use the torso's (x, y): ~10% (Hopper) / ~5% (Ant) larger than the study's for the same motion, and the physics differ (MuJoCo vs pybullet): compare rankings and effect sizes with the paper, not raw fitness.", ""]
+  lines += [f"![{f}]({f})" for f in figs]
+  return "\n".join(lines) + "\n"
+
+
+def main(argv: list[str] | None = None) -> int:
+  p = argparse.ArgumentParser(prog="warpevo-report", description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+  p.add_argument("dirs", nargs="+", help="run dirs, multirun dirs or MCAP files")
+  p.add_argument("--out", help="output directory (default: DIR/report of the first DIR)")
+  a = p.parse_args(argv)
+  missing = [d for d in a.dirs if not os.path.exists(d)]
+  if missing:
+    print(f"warpevo-report: error: no such file or directory: {missing[0]!r}", file=sys.stderr)
+    return 2
+  groups = collect(a.dirs)
+  if not groups:
+    print(f"warpevo-report: error: no warpevo run logs (seed_*.mcap) with a post-evaluation under {', '.join(map(repr, a.dirs))}", file=sys.stderr)
+    return 2
+  out = Path(a.out or (Path(a.dirs[0]) if Path(a.dirs[0]).is_dir() else Path(a.dirs[0]).parent) / "report")
+  out.mkdir(parents=True, exist_ok=True)
+  text = markdown(groups, figures(groups, out))
+  (out / "report.md").write_text(text)
+  print(text)
+  print(f"written: {out / 'report.md'}")
+  return 0
+
+
+if __name__ == "__main__":
+  sys.exit(main())

@@ -1,0 +1,60 @@
+"""Reads a replication's MCAP log, also one cut short by a crash (streamed in file order, so every
+complete chunk before the cut is read; the seeking reader would need the summary section at the end)."""
+
+from __future__ import annotations
+
+import dataclasses
+import json
+
+from mcap.reader import NonSeekingReader
+
+from . import schemas
+
+
+@dataclasses.dataclass
+class RunRecord:
+  path: str
+  run: dict | None = None
+  generations: list[dict] = dataclasses.field(default_factory=list)
+  checkpoints: list[dict] = dataclasses.field(default_factory=list)
+  summary: dict | None = None
+  rollouts: list[dict] = dataclasses.field(default_factory=list)
+  counts: dict[str, int] = dataclasses.field(default_factory=dict)
+  schemas: dict[str, str] = dataclasses.field(default_factory=dict)
+  truncated: str | None = None  # why reading stopped early, if it did
+
+  @property
+  def complete(self) -> bool:
+    return self.summary is not None and self.truncated is None
+
+  @property
+  def config(self) -> dict:
+    return self.run["config"] if self.run else {}
+
+
+_SLOTS = {"/run": "run", "/summary": "summary"}
+_LISTS = {"/generation": "generations", "/checkpoint": "checkpoints", "/rollout": "rollouts"}
+
+
+def read(path: str) -> RunRecord:
+  rec = RunRecord(path=path)
+  with open(path, "rb") as f:
+    reader = NonSeekingReader(f, validate_crcs=True)
+    try:
+      for schema, channel, message in reader.iter_messages(log_time_order=False):
+        topic = channel.topic
+        rec.counts[topic] = rec.counts.get(topic, 0) + 1
+        if schema is not None:
+          rec.schemas[topic] = schema.name
+        if topic not in schemas.CHANNELS:
+          continue
+        data = json.loads(message.data)
+        if topic in _SLOTS:
+          setattr(rec, _SLOTS[topic], data)
+        else:
+          getattr(rec, _LISTS[topic]).append(data)
+    except Exception as e:  # a cut file ends in a partial record
+      rec.truncated = f"{type(e).__name__}: {e}"
+  if rec.run is None and rec.truncated is None:
+    rec.truncated = "no /run message: not a warpevo log"
+  return rec
