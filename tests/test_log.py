@@ -1,0 +1,151 @@
+"""Run logs and the tools that read them: MCAP round trip (official reader, CRCs, pymcap-cli doctor),
+cut files, inspect, report (statistics against scipy), replay (reproduces the logged post-evaluation)."""
+
+import json
+import shutil
+import subprocess
+
+import numpy as np
+import pytest
+from hydra import compose, initialize_config_dir
+from mcap.reader import make_reader
+from mcap.records import Chunk, Message
+from mcap.stream_reader import StreamReader, breakup_chunk
+from omegaconf import OmegaConf
+from scipy import stats as sps
+
+from warpevo.analysis import behaviour_matrix, differentiation, separation
+from warpevo.cli import CONF_DIR
+from warpevo.config import register
+from warpevo.log import arrays
+from warpevo.log.reader import read
+from warpevo.stats import Summary, compare
+from warpevo.tools import inspect_run, replay, report
+from warpevo.train import run
+
+
+@pytest.fixture(scope="module")
+def runs(tmp_path_factory):
+  """Two conditions × two seeds of tiny Hopper runs (one batched run per condition)."""
+  root = tmp_path_factory.mktemp("runs")
+  register()
+  for strategy in ("paired", "per_behaviour"):
+    with initialize_config_dir(config_dir=CONF_DIR, version_base="1.3"):
+      cfg = OmegaConf.to_object(compose("config", [f"strategy={strategy}", "replications=2", "max_generations=3", "es.pairs=2", "env.max_steps=25", "device=cpu", "quiet=true", "checkpoint_every=1"]))
+    run(cfg, str(root / strategy))
+  return root
+
+
+def test_round_trip_with_official_reader(runs):
+  path = runs / "paired" / "seed_2.mcap"
+  summary = json.loads((runs / "paired" / "summary.json").read_text())["replications"][1]
+  with open(path, "rb") as f:
+    reader = make_reader(f, validate_crcs=True)
+    msgs = [(ch.topic, json.loads(m.data)) for _, ch, m in reader.iter_messages()]
+    s = reader.get_summary()
+  assert s.statistics.message_count == len(msgs) and s.statistics.chunk_count >= 5
+  assert {c.compression for c in s.chunk_indexes} == {"zstd"}
+  gens = [m for t, m in msgs if t == "/generation"]
+  assert [g["generation"] for g in gens] == [1, 2, 3]
+  final = [m for t, m in msgs if t == "/summary"][0]
+  assert {k: final[k] for k in summary} == summary
+  theta = arrays.decode(final["best_post_theta"], shape=(1053,))
+  assert np.isfinite(theta).all()
+  rollouts = [m for t, m in msgs if t == "/rollout"]
+  assert [r["behaviour"] for r in rollouts] == [1, 2]
+  assert arrays.decode(rollouts[0]["torso"]).shape == (rollouts[0]["length"], 6)
+  assert sum(t == "/foxglove/transforms" for t, _ in msgs) == sum(r["length"] for r in rollouts)
+
+
+def test_pymcap_cli_doctor_passes(runs):
+  exe = shutil.which("pymcap-cli")
+  if exe is None:
+    pytest.skip("pymcap-cli not installed")
+  p = subprocess.run([exe, "doctor", str(runs / "paired" / "seed_1.mcap")], capture_output=True, text=True)
+  assert p.returncode == 0 and "passed MCAP doctor checks" in " ".join(p.stdout.split())
+  p = subprocess.run([exe, "info", str(runs / "paired" / "seed_1.mcap")], capture_output=True, text=True)
+  assert p.returncode == 0 and "warpevo" in p.stdout
+
+
+def test_cut_file_keeps_every_complete_chunk(runs, tmp_path):
+  """Cut at the end of each chunk, and at a random point inside the next: every message of the complete
+  chunks is read back, nothing more."""
+  path = runs / "paired" / "seed_1.mcap"
+  data = path.read_bytes()
+  with open(path, "rb") as f:
+    chunks = sorted(make_reader(f).get_summary().chunk_indexes, key=lambda c: c.chunk_start_offset)
+  with open(path, "rb") as f:
+    per_chunk = [sum(isinstance(r, Message) for r in breakup_chunk(c)) for c in StreamReader(f, emit_chunks=True).records if isinstance(c, Chunk)]
+  assert len(per_chunk) == len(chunks) >= 5
+  rng = np.random.default_rng(0)
+  for i, c in enumerate(chunks[:-1]):
+    end, next_end = c.chunk_start_offset + c.chunk_length, chunks[i + 1].chunk_start_offset + chunks[i + 1].chunk_length
+    for cut in {end, int(rng.integers(end, next_end))}:
+      (tmp_path / "cut.mcap").write_bytes(data[:cut])
+      rec = read(str(tmp_path / "cut.mcap"))
+      assert sum(rec.counts.values()) == sum(per_chunk[: i + 1]) and not rec.complete
+
+
+def test_arrays_are_checked():
+  a = np.arange(6, dtype=np.float32).reshape(2, 3)
+  np.testing.assert_array_equal(arrays.decode(arrays.encode(a)), a)
+  with pytest.raises(ValueError, match="expected"):
+    arrays.decode(arrays.encode(a), shape=(3, 2))
+  with pytest.raises(ValueError, match="dtype"):
+    arrays.decode({"dtype": "|O", "shape": [1], "data": ""})
+
+
+def test_inspect(runs, tmp_path, capsys):
+  assert inspect_run.main([str(runs / "paired" / "seed_1.mcap"), "--csv", str(tmp_path / "g.csv")]) == 0
+  out = capsys.readouterr().out
+  assert "status: complete" in out and "env=hopper network=standard strategy=paired" in out and "/generation" in out
+  lines = (tmp_path / "g.csv").read_text().splitlines()
+  assert lines[0].startswith("generation,steps,") and len(lines) == 4
+  data = (runs / "paired" / "seed_1.mcap").read_bytes()
+  (tmp_path / "cut.mcap").write_bytes(data[: len(data) // 3])
+  assert inspect_run.main([str(tmp_path / "cut.mcap")]) == 0
+  assert "status: incomplete after generation" in capsys.readouterr().out
+  (tmp_path / "junk.mcap").write_bytes(b"not an mcap")
+  assert inspect_run.main([str(tmp_path / "junk.mcap")]) == 2
+  assert "is not a warpevo run log" in capsys.readouterr().err
+
+
+def test_statistics_against_scipy():
+  a, b = [1137.0, 1250.5, 990.2, 1300.1], [1382.4, 1500.2, 1201.0, 1444.4, 1390.0]
+  s = Summary.of(a)
+  assert s.mean == pytest.approx(np.mean(a)) and s.sd == pytest.approx(np.std(a, ddof=0)) and s.median == pytest.approx(np.median(a))
+  c = compare(a, b)
+  ref = sps.mannwhitneyu(a, b, alternative="two-sided")
+  assert c.u == ref.statistic and c.p == pytest.approx(ref.pvalue)
+  assert c.u == 2.0 and c.effect == pytest.approx(2 * 2 / 20 - 1)  # 1250.5 and 1300.1 beat 1201.0: 2 of 20 pairs
+
+
+def test_report(runs, capsys):
+  assert report.main([str(runs)]) == 0
+  text = (runs / "report" / "report.md").read_text()
+  assert "| hopper | standard | paired | 2 |" in text and "11, 1382.38, 192.29" in text
+  assert "| hopper / standard / paired | hopper / standard / per_behaviour |" in text
+  for png in ("curves.png", "boxplot.png"):
+    assert (runs / "report" / png).stat().st_size > 5000
+  assert report.main([str(runs / "nowhere")]) == 2
+
+
+def test_replay_reproduces_logged_post_evaluation(runs, tmp_path):
+  res = replay.replay(str(runs / "paired" / "seed_1.mcap"), str(tmp_path), "cpu", episodes=4, draw=True)
+  assert res["post_evaluation_fitness"] == pytest.approx(res["logged_best_post_fitness"], abs=1e-9)
+  for f in ("behaviour_1.gif", "behaviour_1.png", "behaviour_2.png", "modularity.png"):
+    assert (tmp_path / f).stat().st_size > 1000
+  assert json.loads((tmp_path / "replay.json").read_text())["differentiation"] == res["differentiation"]
+  assert np.asarray(res["behaviour_matrix"]).shape == (2, 2)
+
+
+def test_behaviour_matrix_of_a_hand_built_policy():
+  """A policy that earns term 0 when commanded 1 and term 1 when commanded 2 is perfectly differentiated."""
+  weights = np.array([[1.0, 0.0], [0.0, 1.0]])
+  term_sums = np.array([[10.0, 0.0], [10.0, 0.0], [0.0, 4.0], [0.0, 4.0]])
+  m = behaviour_matrix(term_sums, np.array([0, 0, 1, 1]), weights)
+  np.testing.assert_array_equal(m, [[10, 0], [0, 4]])
+  assert differentiation(m) == pytest.approx(7.0)
+  same = behaviour_matrix(np.array([[10.0, 4.0]] * 4), np.array([0, 0, 1, 1]), weights)
+  assert differentiation(same) == 0.0
+  assert separation(np.array([[1.0, 0.0], [0.0, 2.0]])) == 1.0 and separation(np.array([[1.0, 1.0]])) == 0.0
