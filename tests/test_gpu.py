@@ -1,5 +1,5 @@
-"""CUDA: the captured-graph rollout agrees with the CPU's eager launches, replays deterministically, and
-training runs end to end. Marked ``gpu``: skipped without a CUDA device."""
+"""CUDA: the captured-graph rollout agrees with eager launches, replays deterministically, and training
+runs end to end. Marked ``gpu``: skipped without a CUDA device."""
 
 import numpy as np
 import pytest
@@ -12,18 +12,22 @@ pytestmark = pytest.mark.gpu
 
 
 @pytest.mark.parametrize("env", ["hopper", "ant"])
-def test_cuda_graph_rollout_matches_cpu(env):
+def test_cuda_graph_matches_eager_launches(env):
+  """The captured graph runs the same launches as the eager loop (the device machine has no CPU backend,
+  so the CPU comparison is the physics tests' job)."""
   n = 64
-  cpu = make_rollout(env, n, max_steps=15)
-  gpu = make_rollout(env, n, max_steps=15, device="cuda:0")
-  assert gpu.use_graph
-  params = random_params(cpu.net, n, scale=0.2)
+  graph = make_rollout(env, n, max_steps=60, device="cuda:0")
+  eager = make_rollout(env, n, max_steps=60, device="cuda:0")
+  eager.use_graph = False
+  assert graph.use_graph
+  params = random_params(graph.net, n, scale=0.2)
   seeds = np.arange(n)
-  a = cpu.evaluate(params, seeds % 2, seeds, seeds + 7, action_noise=0.01)
-  b = gpu.evaluate(params, seeds % 2, seeds, seeds + 7, action_noise=0.01)
+  a = graph.evaluate(params, seeds % 2, seeds, seeds + 7, action_noise=0.01)
+  b = eager.evaluate(params, seeds % 2, seeds, seeds + 7, action_noise=0.01)
   np.testing.assert_array_equal(a.lengths, b.lengths)
-  np.testing.assert_allclose(b.returns, a.returns, rtol=1e-3, atol=1e-2)
-  np.testing.assert_allclose(b.term_sums, a.term_sums, rtol=1e-3, atol=1e-2)
+  np.testing.assert_allclose(a.returns, b.returns, rtol=1e-4, atol=1e-3)
+  np.testing.assert_allclose(a.term_sums, b.term_sums, rtol=1e-4, atol=1e-3)
+  assert not a.failed.any()
 
 
 def test_cuda_graph_replays_and_stops_early():

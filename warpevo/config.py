@@ -81,8 +81,11 @@ class ESConfig:
   lr: float = 0.01
   """Adam stepsize."""
   beta1: float = 0.9
+  """Adam's first-moment decay."""
   beta2: float = 0.999
+  """Adam's second-moment decay."""
   epsilon: float = 1e-8
+  """Adam's denominator offset."""
   weight_decay: float = 0.005
   """Added to the update direction as weight_decay·θ."""
   normalizer_fraction: float = 0.01

@@ -68,17 +68,27 @@ def _flat_rng(rng: np.random.Generator) -> dict:
   return {"bit_generator": s["bit_generator"], "state": s["state"]["state"], "inc": s["state"]["inc"], "has_uint32": s["has_uint32"], "uinteger": s["uinteger"]}
 
 
-def _progress(gen_stats: list, budget: int, started: float) -> str:
-  steps = np.array([s["steps"] for _, s in gen_stats])
+def _progress(gen_stats: list, cfg: Config, started: float) -> str:
+  """One line per batch: generation, steps against the budget, mean best and best post-evaluation fitness
+  over the replications, seconds per generation and the ETA (budget or generation limit, whichever is nearer)."""
+  steps = np.array([s["steps"] for _, s in gen_stats], float)
   post = np.array([np.nan if s["best_post_fitness"] in (None, -np.inf) else s["best_post_fitness"] for _, s in gen_stats], float)
   best = np.array([s["best_fitness"] for _, s in gen_stats], float)
   gen = max(s["generation"] for _, s in gen_stats)
-  per_gen = gen_stats[0][1]["wall"]["rollout"]
+  frac = steps.mean() / cfg.budget_steps
+  if cfg.max_generations is not None:
+    frac = max(frac, gen / cfg.max_generations)
   elapsed = time.perf_counter() - started
-  frac = min(float(steps.mean()) / budget, 1.0)
-  eta = elapsed * (1 - frac) / frac if frac > 0 else float("nan")
-  post_s = f"{np.nanmean(post):.1f}" if np.isfinite(post).any() else "-"
-  return f"gen {gen:5d} | steps {steps.mean() / 1e6:8.3f}M/{budget / 1e6:.1f}M | best {np.nanmean(best):8.1f} | best post {post_s:>8} | {per_gen:6.3f} s/gen | ETA {eta:7.0f} s"
+  eta = elapsed * (1 - frac) / frac if 0 < frac < 1 else 0.0
+  post_s = f"{np.nanmean(post):9.2f}" if np.isfinite(post).any() else f"{'-':>9}"
+  return f"gen {gen:5d} | steps {_si(steps.mean())}/{_si(cfg.budget_steps)} | best {np.nanmean(best):9.2f} | best post {post_s} | {gen_stats[0][1]['wall']['rollout']:6.3f} s/gen | ETA {eta:6.0f} s"
+
+
+def _si(x: float) -> str:
+  for unit, scale in (("G", 1e9), ("M", 1e6), ("k", 1e3)):
+    if x >= scale:
+      return f"{x / scale:.2f}{unit}"
+  return f"{x:.0f}"
 
 
 def _log_episode(log: RunLog, trainer, ep: dict, start_ns: int) -> None:
@@ -142,7 +152,7 @@ def run(cfg: Config, out_dir: str) -> list[dict]:
         log.write("/checkpoint", _checkpoint(rep))
       log.flush()
     if done and not cfg.quiet:
-      print(_progress(done, cfg.budget_steps, started), flush=True)
+      print(_progress(done, cfg, started), flush=True)
   episodes = trainer.best_episodes()
   start_ns = time.time_ns()
   for rep in trainer.reps:
