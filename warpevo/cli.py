@@ -85,6 +85,10 @@ def check_overrides(args: list[str]) -> None:
           cfg = OmegaConf.to_object(compose("config", [f for f in fixed if f != line] + [f"{key}={v}"]))
           validate(cfg)
           resolve(cfg.device)
+          if cfg.resume:
+            from . import resume
+
+            resume.resolve(resume.load(cfg.resume), [o.input_line for o in overrides], cfg.resume_force)
         except Exception as e:
           raise UsageError(_first_line(e)) from None
   GlobalHydra.instance().clear()

@@ -126,6 +126,10 @@ class Config:
   """No per-generation progress lines."""
   checkpoint_every: int = 10
   """Generations between checkpoints in the log (and one at the end)."""
+  resume: Optional[str] = None
+  """A run dir to continue from its last checkpoints (its own config is used; see warpevo/resume.py)."""
+  resume_force: bool = False
+  """Resume even when an override would change results."""
 
 
 NETWORK_TYPES = ("standard", "gated")

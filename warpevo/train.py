@@ -17,10 +17,11 @@ import numpy as np
 from hydra.core.hydra_config import HydraConfig
 from omegaconf import DictConfig, OmegaConf
 
+from . import checkpoint
 from .cli import CONF_DIR, UsageError, check_overrides
 from .config import Config, register, to_dict, validate
 from .log.arrays import encode
-from .log.writer import RunLog
+from .log.writer import RunLog, continue_log
 
 
 def versions(device: str) -> dict:
@@ -40,32 +41,6 @@ def versions(device: str) -> dict:
     "device": device,
     "device_name": wp.get_device(device).name,
   }
-
-
-def _checkpoint(rep) -> dict:
-  best = {}
-  for name, r in (("best", rep.best), ("best_post", rep.best_post)):
-    best[name] = {"fitness": r.fitness if np.isfinite(r.fitness) else None, "generation": r.generation}
-    if r.theta is not None:
-      best[name] |= {"theta": encode(r.theta), "norm_mean": encode(r.norm_mean), "norm_std": encode(r.norm_std)}
-  return {
-    "generation": rep.generation,
-    "steps": rep.steps,
-    "theta": encode(rep.es.theta),
-    "adam_m": encode(rep.es.m),
-    "adam_v": encode(rep.es.v),
-    "adam_t": rep.es.t,
-    "norm_sum": encode(rep.norm.total),
-    "norm_sumsq": encode(rep.norm.total_sq),
-    "norm_count": rep.norm.count,
-    "rng": {k: str(v) if isinstance(v, int) else v for k, v in _flat_rng(rep.rng).items()},
-    "best": best,
-  }
-
-
-def _flat_rng(rng: np.random.Generator) -> dict:
-  s = rng.bit_generator.state
-  return {"bit_generator": s["bit_generator"], "state": s["state"]["state"], "inc": s["state"]["inc"], "has_uint32": s["has_uint32"], "uinteger": s["uinteger"]}
 
 
 def _progress(gen_stats: list, cfg: Config, started: float) -> str:
@@ -124,8 +99,9 @@ def _log_episode(log: RunLog, trainer, ep: dict, start_ns: int) -> None:
   log.flush()
 
 
-def run(cfg: Config, out_dir: str) -> list[dict]:
-  """Trains cfg.replications replications into out_dir; returns their summaries."""
+def run(cfg: Config, out_dir: str, records: dict | None = None) -> list[dict]:
+  """Trains cfg.replications replications into out_dir; returns their summaries. With ``records`` (the
+  run's logs by seed, see warpevo.resume), continues each replication from its last checkpoint."""
   from .device import resolve
   from .trainer import Trainer
 
@@ -137,19 +113,28 @@ def run(cfg: Config, out_dir: str) -> list[dict]:
   info = versions(device)
   logs = {}
   for rep in trainer.reps:
-    logs[rep.index] = RunLog(os.path.join(out_dir, f"seed_{rep.seed}.mcap"))
+    path = os.path.join(out_dir, f"seed_{rep.seed}.mcap")
+    if records is None:
+      logs[rep.index] = RunLog(path)
+      logs[rep.index].write("/run", {"config": to_dict(cfg), "versions": info, "replication": rep.index, "seed": rep.seed, "nparam": trainer.net.nparam, "nobs": trainer.net.nin, "terms": list(trainer.env.terms)})
+    else:
+      rec = records[rep.seed]
+      checkpoint.restore(rep, rec.checkpoints[-1])
+      rep.training = not rep.out_of_budget()  # a raised budget or generation limit extends a finished replication
+      logs[rep.index] = continue_log(path, rec.messages, rep.generation)
+      logs[rep.index].metadata("warpevo.resume", {"from_generation": rep.generation, "budget_steps": cfg.budget_steps, "max_generations": cfg.max_generations})
     logs[rep.index].metadata("warpevo", info)
-    logs[rep.index].write("/run", {"config": to_dict(cfg), "versions": info, "replication": rep.index, "seed": rep.seed, "nparam": trainer.net.nparam, "nobs": trainer.net.nin, "terms": list(trainer.env.terms)})
     logs[rep.index].flush()
   if not cfg.quiet:
-    print(f"warpevo: {cfg.env.name} {cfg.network.type} {cfg.strategy.name} × {cfg.replications} on {info['device_name']} ({device}), {trainer.rollout.nworld} worlds → {out_dir}", flush=True)
+    resumed = "" if records is None else f", resumed at generation {min(r.generation for r in trainer.reps)}"
+    print(f"warpevo: {cfg.env.name} {cfg.network.type} {cfg.strategy.name} × {cfg.replications} on {info['device_name']} ({device}), {trainer.rollout.nworld} worlds → {out_dir}{resumed}", flush=True)
   while trainer.running:
     done = trainer.step()
     for rep, stats in done:
       log = logs[rep.index]
       log.write("/generation", stats)
       if rep.generation % cfg.checkpoint_every == 0 or not rep.training:
-        log.write("/checkpoint", _checkpoint(rep))
+        log.write("/checkpoint", checkpoint.to_message(rep))
       log.flush()
     if done and not cfg.quiet:
       print(_progress(done, cfg, started), flush=True)
@@ -186,7 +171,13 @@ register()
 def _app(dcfg: DictConfig) -> None:
   cfg: Config = OmegaConf.to_object(dcfg)
   try:
-    run(cfg, HydraConfig.get().runtime.output_dir)
+    if cfg.resume:
+      from . import resume
+
+      records = resume.load(cfg.resume)
+      run(resume.resolve(records, list(HydraConfig.get().overrides.task), cfg.resume_force), cfg.resume, records)
+    else:
+      run(cfg, HydraConfig.get().runtime.output_dir)
   except ValueError as e:
     print(f"warpevo-train: error: {e}", file=sys.stderr)
     raise SystemExit(2) from None
@@ -198,4 +189,7 @@ def main() -> None:
   except UsageError as e:
     print(f"warpevo-train: error: {e}", file=sys.stderr)
     raise SystemExit(2) from None
+  resume_dir = next((a.split("=", 1)[1] for a in sys.argv[1:] if a.startswith("resume=")), None)
+  if resume_dir and not any(a.startswith("hydra.run.dir=") for a in sys.argv):
+    sys.argv += [f"hydra.run.dir={resume_dir}", "hydra.output_subdir=null"]  # continue in place, keep its .hydra/
   _app()

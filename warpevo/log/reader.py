@@ -22,6 +22,7 @@ class RunRecord:
   counts: dict[str, int] = dataclasses.field(default_factory=dict)
   schemas: dict[str, str] = dataclasses.field(default_factory=dict)
   truncated: str | None = None  # why reading stopped early, if it did
+  messages: list[tuple[str, int, dict]] = dataclasses.field(default_factory=list)  # (topic, log time, data), file order
 
   @property
   def complete(self) -> bool:
@@ -49,6 +50,7 @@ def read(path: str) -> RunRecord:
         if topic not in schemas.CHANNELS:
           continue
         data = json.loads(message.data)
+        rec.messages.append((topic, message.log_time, data))
         if topic in _SLOTS:
           setattr(rec, _SLOTS[topic], data)
         else:

@@ -53,9 +53,12 @@ CHANNELS: dict[str, dict] = {
     "description": "Everything needed to continue: ES state, normaliser, RNG state, best records.",
     "properties": {
       "generation": {"type": "integer"}, "steps": {"type": "integer"},
+      "training": {"type": "boolean", "description": "still evolving (false once the budget is spent)"},
+      "post_evaluations": {"type": "integer"}, "wall_time": {"type": "number"},
       "theta": _ARRAY, "adam_m": _ARRAY, "adam_v": _ARRAY, "adam_t": {"type": "integer"},
       "norm_sum": _ARRAY, "norm_sumsq": _ARRAY, "norm_count": {"type": "number"},
-      "rng": {"type": "object", "description": "numpy PCG64 bit generator state"},
+      "rng": {"type": "object", "description": "numpy PCG64 bit generator state (its integers as strings)"},
+      "pending": {"type": ["object", "null"], "description": "the individual awaiting post-evaluation: theta, generation"},
       "best": {"type": "object", "description": "best training and post-evaluation records"},
     },
   },

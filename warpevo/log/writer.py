@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import json
 import math
+import os
 import time
 
 import numpy as np
@@ -55,3 +56,21 @@ class RunLog:
   def close(self) -> None:
     self._writer.finish()
     self._file.close()
+
+
+KEPT_ON_RESUME = ("/run", "/generation", "/checkpoint")
+
+
+def continue_log(path: str, messages: list[tuple[str, int, dict]], generation: int) -> RunLog:
+  """A log that continues ``path`` from the end of ``generation``: its /run message and the /generation and
+  /checkpoint messages up to that generation are copied (log times kept) into a new file that then replaces
+  the old one, so no generation is logged twice. Until the replacement the old file stays as it was."""
+  tmp = path + ".resume"
+  log = RunLog(tmp)
+  for topic, log_time, data in messages:
+    if topic in KEPT_ON_RESUME and data.get("generation", 0) <= generation:
+      log.write(topic, data, log_time=log_time)
+  log.flush()
+  os.replace(tmp, path)
+  log.path = path
+  return log

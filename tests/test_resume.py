@@ -1,0 +1,86 @@
+"""Checkpoint and resume: a run killed with SIGKILL and resumed ends bit-identical to the same run
+uninterrupted (CPU); changed configs are refused; the log holds every generation once."""
+
+import json
+import os
+import signal
+import subprocess
+import sys
+import time
+
+import numpy as np
+import pytest
+
+from warpevo import resume
+from warpevo.cli import UsageError, check_overrides
+from warpevo.log.arrays import decode
+from warpevo.log.reader import read
+from warpevo.train import run
+
+ARGS = ["replications=2", "max_generations=7", "es.pairs=2", "env.max_steps=25", "checkpoint_every=1", "device=cpu", "quiet=true"]
+
+
+def final(run_dir):
+  out = {}
+  for seed in (1, 2):
+    rec = read(str(run_dir / f"seed_{seed}.mcap"))
+    s = dict(rec.summary)
+    s.pop("wall_time")
+    out[seed] = (s, [g["generation"] for g in rec.generations], [(g["steps"], g["fitness_best"], g["post_fitness"]) for g in rec.generations])
+  return out
+
+
+@pytest.fixture(scope="module")
+def uninterrupted(tmp_path_factory):
+  d = tmp_path_factory.mktemp("full")
+  p = subprocess.run([sys.executable, "-m", "warpevo", *ARGS, f"hydra.run.dir={d}"], capture_output=True, text=True, timeout=600)
+  assert p.returncode == 0, p.stderr
+  return d
+
+
+def test_sigkill_and_resume_is_bit_identical(uninterrupted, tmp_path):
+  d = tmp_path / "killed"
+  proc = subprocess.Popen([sys.executable, "-m", "warpevo", *ARGS, f"hydra.run.dir={d}"], stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+  kill_at = int(np.random.default_rng().integers(2, 6))
+  deadline = time.time() + 300
+  while time.time() < deadline:
+    time.sleep(0.2)
+    logs = [d / f"seed_{s}.mcap" for s in (1, 2)]
+    if all(p.exists() for p in logs) and min(len(read(str(p)).generations) for p in logs) >= kill_at:
+      break
+  os.kill(proc.pid, signal.SIGKILL)
+  proc.wait()
+  assert not (d / "summary.json").exists()
+  records = resume.load(str(d))
+  assert min(len(r.checkpoints) for r in records.values()) >= kill_at
+  run(resume.resolve(records, [], False), str(d), records)
+  a, b = final(uninterrupted), final(d)
+  assert a == b
+  for seed in (1, 2):
+    ta = decode(read(str(uninterrupted / f"seed_{seed}.mcap")).summary["best_post_theta"])
+    tb = decode(read(str(d / f"seed_{seed}.mcap")).summary["best_post_theta"])
+    np.testing.assert_array_equal(ta, tb)
+  assert b[1][1] == list(range(1, 8))  # every generation logged exactly once
+  assert json.loads((d / "summary.json").read_text())["replications"][1]["generations"] == 7
+
+
+def test_resume_refuses_changes_and_bad_dirs(uninterrupted, tmp_path):
+  with pytest.raises(UsageError, match="already finished"):
+    check_overrides([f"resume={uninterrupted}"])
+  with pytest.raises(UsageError, match="no such directory"):
+    check_overrides([f"resume={tmp_path}/nowhere"])
+  with pytest.raises(UsageError, match="no seed_.*mcap run logs"):
+    check_overrides([f"resume={tmp_path}"])
+  d = tmp_path / "copy"
+  d.mkdir()
+  for s in (1, 2):
+    (d / f"seed_{s}.mcap").write_bytes((uninterrupted / f"seed_{s}.mcap").read_bytes())
+  with pytest.raises(UsageError, match=r"es.sigma=0.5 differs from the run's es.sigma=0.02"):
+    check_overrides([f"resume={d}", "es.sigma=0.5"])
+  with pytest.raises(UsageError, match="env= cannot change on resume"):
+    check_overrides([f"resume={d}", "env=ant"])
+  check_overrides([f"resume={d}", "max_generations=9", "quiet=false"])  # allowed: extends the run
+  check_overrides([f"resume={d}", "es.sigma=0.5", "resume_force=true"])
+  (d / "seed_1.mcap").write_bytes(b"junk")
+  with pytest.raises(UsageError, match="not a readable warpevo log"):
+    check_overrides([f"resume={d}"])

@@ -1,0 +1,77 @@
+"""``warpevo-train resume=RUN_DIR``: continue a run from its last checkpoints.
+
+The resumed run takes the config logged by the run itself; overrides on the resume command line may change
+only what cannot change results so far (``RESUMABLE``: output, device, check cadence, and the budget or
+generation limit, to extend or end a run). Any other change is refused, unless ``resume_force=true``.
+Each replication restarts from its own last checkpoint; its log is rewritten up to that generation and
+continued (see warpevo.log.writer.continue_log).
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+from omegaconf import OmegaConf
+
+from .config import Config
+from .log.reader import RunRecord, read
+
+RESUMABLE = {"quiet", "device", "checkpoint_every", "rollout.check_every", "rollout.graph", "budget_steps", "max_generations", "resume", "resume_force"}
+GROUPS = ("env", "network", "strategy", "es", "experiment")
+
+
+def _flat(d: dict, prefix: str = "") -> dict:
+  out = {}
+  for k, v in d.items():
+    if isinstance(v, dict):
+      out |= _flat(v, prefix + k + ".")
+    else:
+      out[prefix + k] = v
+  return out
+
+
+def load(run_dir: str) -> dict[int, RunRecord]:
+  """The run's logs by seed; ValueError (one line) when there is nothing to resume."""
+  d = Path(run_dir)
+  if not d.is_dir():
+    raise ValueError(f"resume={run_dir!r}: no such directory")
+  if (d / "summary.json").exists():
+    raise ValueError(f"resume={run_dir!r}: the run already finished (summary.json is there)")
+  paths = sorted(d.glob("seed_*.mcap"))
+  if not paths:
+    raise ValueError(f"resume={run_dir!r}: no seed_*.mcap run logs there")
+  records = {}
+  for p in paths:
+    rec = read(str(p))
+    if rec.run is None:
+      raise ValueError(f"resume={run_dir!r}: {p.name} is not a readable warpevo log ({rec.truncated})")
+    if not rec.checkpoints:
+      raise ValueError(f"resume={run_dir!r}: {p.name} holds no checkpoint yet (the run died in its first generations)")
+    records[rec.run["seed"]] = rec
+  return records
+
+
+def resolve(records: dict[int, RunRecord], overrides: list[str], force: bool) -> Config:
+  """The config to resume with: the logged one plus the allowed overrides."""
+  logged = next(iter(records.values())).config
+  for rec in records.values():
+    if rec.config != logged:
+      raise ValueError(f"resume: {rec.path} was written with another config than its siblings")
+  dotlist = []
+  for o in overrides:
+    key = o.split("=", 1)[0].lstrip("+~")
+    if key in GROUPS:
+      raise ValueError(f"resume: {key}= cannot change on resume (the run's own {key} is used); override keys instead")
+    if not key.startswith("hydra."):
+      dotlist.append(o.lstrip("+"))
+  merged = OmegaConf.merge(OmegaConf.structured(Config), logged, OmegaConf.from_dotlist(dotlist))
+  cfg: Config = OmegaConf.to_object(merged)
+  new, old = _flat(OmegaConf.to_container(merged)), _flat(logged)
+  changed = [k for k in new if k not in RESUMABLE and new[k] != old.get(k)]
+  if changed and not force:
+    k = changed[0]
+    raise ValueError(f"resume: {k}={new[k]} differs from the run's {k}={old.get(k)} and would change its results; resumable keys: {', '.join(sorted(RESUMABLE - {'resume', 'resume_force'}))} (or resume_force=true)")
+  seeds = {cfg.seed + k for k in range(cfg.replications)}
+  if set(records) != seeds:
+    raise ValueError(f"resume: the run has logs for seeds {sorted(records)}; its config needs {sorted(seeds)}")
+  return cfg
