@@ -1,7 +1,9 @@
 """Policy forward pass: one hidden layer, per-world parameter rows, as the study's evonet.
 
-Parameter row layout (warpevo's; ``warpevo.network`` converts from the original's genome layout):
+Parameter layout (warpevo's; ``warpevo.network`` converts from the original's genome layout):
 ``[W1 (nhidden, nin) by hidden neuron, b1 (nhidden), W2 (nout, nhidden) by output neuron, b2 (nout)]``.
+The device arrays hold one column per world, ``(nparam, nworld)``, so that neighbouring threads (worlds)
+read neighbouring addresses.
 Inputs are normalised ``clip((obs − mean)/std, ±5)`` with the statistics of the world's group (its ES
 replication). Hidden units: ``tanh(n)`` (standard, ``ngated == 0``) or, neuro-regulated,
 ``a_k = tanh(n_k)·logistic(n_{k+nhidden/2})`` for ``k < ngated`` and ``a_k = 0`` otherwise. Outputs are
@@ -30,11 +32,13 @@ def policy_forward(
   length_in: wp.array(dtype=int),
   done_in: wp.array(dtype=int),
   # Out:
+  x_out: wp.array2d(dtype=float),
   hidden_out: wp.array2d(dtype=float),
   ctrl_out: wp.array2d(dtype=float),
 ):
-  """params_in (nworld, nparam); obs_in (nworld, nin); norm_* (ngroup, nin); hidden_out (nworld, nhidden);
-  ctrl_out (nworld, nout). Noise is drawn from (noise_seed[w], step): deterministic per world and step."""
+  """params_in (nparam, nworld); obs_in (nworld, nin); norm_* (ngroup, nin); x_out: normalised inputs
+  (nin, nworld); hidden_out (nhidden, nworld); ctrl_out (nworld, nout). Noise is drawn from
+  (noise_seed[w], step): deterministic per world and step."""
   w = wp.tid()
   if done_in[w] != 0:
     return
@@ -45,26 +49,27 @@ def policy_forward(
   w2 = b1 + nhidden
   b2 = w2 + nout * nhidden
   half = nhidden / 2
+  for i in range(nin):
+    x_out[i, w] = wp.clamp((obs_in[w, i] - norm_mean_in[g, i]) / norm_std_in[g, i], -INPUT_CLIP, INPUT_CLIP)
   for j in range(nhidden):
-    n = params_in[w, b1 + j]
+    n = params_in[b1 + j, w]
     for i in range(nin):
-      x = wp.clamp((obs_in[w, i] - norm_mean_in[g, i]) / norm_std_in[g, i], -INPUT_CLIP, INPUT_CLIP)
-      n += params_in[w, j * nin + i] * x
-    hidden_out[w, j] = n
+      n += params_in[j * nin + i, w] * x_out[i, w]
+    hidden_out[j, w] = n
   # In place: unit j reads its gate j + nhidden/2 before that unit is overwritten.
   for j in range(nhidden):
-    n = hidden_out[w, j]
+    n = hidden_out[j, w]
     a = wp.tanh(n)
     if ngated > 0:
       a = 0.0
       if j < ngated:
-        a = wp.tanh(n) / (1.0 + wp.exp(-hidden_out[w, j + half]))
-    hidden_out[w, j] = a
+        a = wp.tanh(n) / (1.0 + wp.exp(-hidden_out[j + half, w]))
+    hidden_out[j, w] = a
   rng = wp.rand_init(noise_seed_in[w], length_in[w] * nout)
   for o in range(nout):
-    y = params_in[w, b2 + o]
+    y = params_in[b2 + o, w]
     for j in range(nhidden):
-      y += params_in[w, w2 + o * nhidden + j] * hidden_out[w, j]
+      y += params_in[w2 + o * nhidden + j, w] * hidden_out[j, w]
     if noise_std > 0.0:
       y += noise_std * wp.randn(rng)
     # A non-finite output stays non-finite (clamp would hide it) so the termination kernel ends the episode.

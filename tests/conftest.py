@@ -28,13 +28,13 @@ def pytest_collection_modifyitems(config, items):
       item.add_marker(skip)
 
 
-def make_rollout(env_name: str, nworld: int, max_steps: int = 50, device: str = "cpu", network: NetworkConfig | None = None, **env_kw) -> Rollout:
+def make_rollout(env_name: str, nworld: int, max_steps: int = 50, device: str = "cpu", network: NetworkConfig | None = None, physics: PhysicsConfig | None = None, **env_kw) -> Rollout:
   env = get_env(env_name)
   net_cfg = network or NetworkConfig(hidden=env.hidden)
   nin = {"hopper": 17, "ant": 30}[env_name]
   nout = {"hopper": 3, "ant": 8}[env_name]
   net = NetworkSpec.build(net_cfg, nin, nout)
-  return Rollout(env, EnvConfig(name=env_name, max_steps=max_steps, **env_kw), PhysicsConfig(), net, nworld, device, RolloutConfig(check_every=10))
+  return Rollout(env, EnvConfig(name=env_name, max_steps=max_steps, **env_kw), physics or PhysicsConfig(), net, nworld, device, RolloutConfig(check_every=10))
 
 
 def random_params(net: NetworkSpec, n: int, seed: int = 0, scale: float = 0.02) -> np.ndarray:

@@ -13,7 +13,7 @@ N = 64
 
 
 def run_policy(r, params, obs, mean, std, noise=0.0, noise_seed=None, length=0):
-  r.params.assign(params.astype(np.float32))
+  r.params.assign(np.ascontiguousarray(params.T, dtype=np.float32))
   r.obs.assign(obs.astype(np.float32))
   r.norm_mean.assign(mean[None].astype(np.float32))
   r.norm_std.assign(std[None].astype(np.float32))
@@ -25,7 +25,7 @@ def run_policy(r, params, obs, mean, std, noise=0.0, noise_seed=None, length=0):
   r.noise_std = noise
   with wp.ScopedDevice(r.device):
     r._act()
-  return r.d.ctrl.numpy().astype(np.float64), r.hidden.numpy().astype(np.float64)
+  return r.d.ctrl.numpy().astype(np.float64), r.hidden.numpy().T.astype(np.float64)
 
 
 @pytest.fixture(scope="module", params=[("standard", "paper"), ("gated", "paper"), ("gated", "reference_code")], ids=lambda p: "-".join(p))

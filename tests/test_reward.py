@@ -26,12 +26,9 @@ def record(env_name, variant, jump_weight):
   net = NetworkSpec.build(NetworkConfig(hidden=env.hidden), nin, nout)
   r = Rollout(env, EnvConfig(name=env_name, max_steps=1000, reward_variant=variant, jump_weight=jump_weight), PhysicsConfig(), net, N, "cpu", RolloutConfig())
   params = random_params(net, N, scale=0.5)
-  r.noise_std = 0.01
-  for name, value in (("params", params), ("behaviour", np.arange(N) % 2), ("reset_seed", np.arange(N) + 3), ("noise_seed", np.arange(N)), ("active", np.ones(N))):
-    getattr(r, name).assign(np.asarray(value, dtype=np.float32 if name == "params" else np.int32))
+  r.reset(params, np.arange(N) % 2, np.arange(N) + 3, np.arange(N), action_noise=0.01)
   qpos, ctrl = [], []
   with wp.ScopedDevice("cpu"):
-    r._reset()
     qpos.append(r.d.qpos.numpy().astype(np.float64))
     for _ in range(STEPS):
       r.control_step()

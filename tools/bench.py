@@ -2,9 +2,9 @@
 
 Prints ``case.metric value`` lines. Cases:
 - ``throughput``: per env and nworld, control steps (policy + obs + reward + termination + substeps ×
-  physics) per second against raw MJWarp (substeps × mjw.step with fixed controls), both captured as CUDA
-  graphs of the same length and started from the same reset state. Termination is disabled for this case
-  (both pipelines keep every world live), so the ratio compares equal physics work.
+  physics) per second against raw MJWarp (substeps × mjw.step on the same data, continuing from the states
+  the rollout reached with its last controls held), both captured as CUDA graphs of the same length.
+  Termination is disabled for this case (every world stays live), so the ratio compares equal physics work.
 - ``study``: wall time per generation at the study's population for R replications side by side.
 Compile time is reported apart (``*.compile_s``).
 
@@ -59,10 +59,10 @@ def _timed_graph(fn, device: str, steps: int, repeats: int) -> float:
   return best / steps
 
 
-def throughput(env_name: str, nworld: int, device: str, steps: int, repeats: int) -> None:
-  case = f"throughput.{env_name}.n{nworld}"
+def throughput(env_name: str, nworld: int, device: str, steps: int, repeats: int, deterministic: bool) -> None:
+  case = f"throughput{'_deterministic' if deterministic else ''}.{env_name}.n{nworld}"
   env = dataclasses.replace(get_env(env_name), z_fall=-1e9, pitch_limit=1e9)
-  pcfg = PhysicsConfig()
+  pcfg = PhysicsConfig(deterministic=deterministic)
   ecfg = EnvConfig(name=env_name, max_steps=10**9)
   mjm = physics.load_model(env, pcfg)
   L = EnvLayout.read(env, mjm, pcfg.substeps)
@@ -73,24 +73,17 @@ def throughput(env_name: str, nworld: int, device: str, steps: int, repeats: int
   theta = net.init(rng)
   params = theta + 0.02 * rng.standard_normal((nworld, net.nparam))
   seeds = np.arange(nworld)
-  # Reset through evaluate's input path, then time the control step alone.
-  r.noise_std = 0.01
-  for name, value in (("params", params), ("behaviour", seeds % 2), ("reset_seed", seeds), ("noise_seed", seeds), ("active", np.ones(nworld))):
-    getattr(r, name).assign(np.asarray(value, dtype=np.float32 if name == "params" else np.int32))
+  r.reset(params, seeds % 2, seeds, seeds, action_noise=0.01)
   with wp.ScopedDevice(device):
-    r._reset()
     r.control_step()
     wp.synchronize_device(device)
   emit(case, "compile_s", time.perf_counter() - t0)
   sec_rollout = _timed_graph(r.control_step, device, steps, repeats)
-  # Raw MJWarp on its own data, same model, same start, fixed random controls.
-  with wp.ScopedDevice(device):
-    d = mjw.make_data(mjm, nworld=nworld, nconmax=r.nconmax, njmax=r.d.njmax)
-    wp.copy(d.qpos, r.d.qpos)
-    d.ctrl.assign(rng.uniform(-1, 1, (nworld, L.nact)).astype(np.float32))
+  # Raw MJWarp on the same model and data, continuing from the states the rollout reached, the policy's
+  # last controls held: the same physics work without warpevo's kernels.
   def raw():
     for _ in range(pcfg.substeps):
-      mjw.step(r.m, d)
+      mjw.step(r.m, r.d)
   sec_raw = _timed_graph(raw, device, steps, repeats)
   emit(case, "raw_control_steps_per_s", nworld / sec_raw)
   emit(case, "raw_physics_steps_per_s", nworld * pcfg.substeps / sec_raw)
@@ -132,13 +125,14 @@ def main() -> None:
   p.add_argument("--steps", type=int, default=50, help="control steps per timed graph")
   p.add_argument("--repeats", type=int, default=3)
   p.add_argument("--device", default="auto")
+  p.add_argument("--deterministic", action="store_true", help="MJWarp's deterministic mode (physics.deterministic)")
   a = p.parse_args()
   device = resolve(a.device)
   print(f"# device {device} {wp.get_device(device).name}", flush=True)
   if "throughput" in a.case:
     for env in a.env:
       for n in a.nworld:
-        throughput(env, n, device, a.steps, a.repeats)
+        throughput(env, n, device, a.steps, a.repeats, a.deterministic)
   if "study" in a.case:
     for R in a.replications:
       study(R, device, a.generations, a.env[0])

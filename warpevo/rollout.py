@@ -141,11 +141,13 @@ class Rollout:
     with wp.ScopedDevice(device):
       self.m = mjw.put_model(self.mjm)
       self.m.opt.warn_overflow = 0  # overflows are read per world from d.overflow, not printed
+      self.m.opt.deterministic = int(mjw.DeterminismType.ALL if physics_cfg.deterministic else mjw.DeterminismType.NONE)
       self.d = mjw.make_data(self.mjm, nworld=n, nconmax=self.nconmax, njmax=njmax)
       f32, i32, f64 = wp.float32, wp.int32, wp.float64
-      self.params = wp.zeros((n, net.nparam), dtype=f32)
+      self.params = wp.zeros((net.nparam, n), dtype=f32)  # a column per world: coalesced reads
       self.obs = wp.zeros((n, L.nobs), dtype=f32)
-      self.hidden = wp.zeros((n, net.nhidden), dtype=f32)
+      self.x = wp.zeros((L.nobs, n), dtype=f32)
+      self.hidden = wp.zeros((net.nhidden, n), dtype=f32)
       self.norm_mean = wp.zeros((ngroup, L.nobs), dtype=f32)
       self.norm_std = wp.ones((ngroup, L.nobs), dtype=f32)
       self.world_group = wp.zeros(n, dtype=i32)
@@ -209,7 +211,7 @@ class Rollout:
     self._launch(
       policy.policy_forward,
       n,
-      [net.nhidden, net.ngated, self.noise_std, self.params, self.obs, self.norm_mean, self.norm_std, self.world_group, self.noise_seed, self.lengths, self.done, self.hidden, self.d.ctrl],
+      [net.nhidden, net.ngated, self.noise_std, self.params, self.obs, self.norm_mean, self.norm_std, self.world_group, self.noise_seed, self.lengths, self.done, self.x, self.hidden, self.d.ctrl],
     )
 
   def _after_physics(self, trajectory: "Trajectory | None" = None) -> None:
@@ -259,7 +261,7 @@ class Rollout:
     wp.capture_launch(self._graph)
 
   # -- the public call ----------------------------------------------------------------------------
-  def evaluate(
+  def reset(
     self,
     params: np.ndarray,
     behaviour: np.ndarray,
@@ -271,12 +273,10 @@ class Rollout:
     collect: np.ndarray | None = None,
     active: np.ndarray | None = None,
     action_noise: float = 0.0,
-    trajectory: "Trajectory | None" = None,
-  ) -> RolloutResult:
-    """Runs one episode in every active world. params (nworld, nparam); behaviour, reset_seed, noise_seed,
-    world_group, collect, active (nworld,); norm_mean/std (ngroup, nobs), identity when None. Inactive
-    worlds report length 0 and return 0. With a ``trajectory``, the steps run eagerly and are recorded into
-    it (for replay and analysis: one host copy per step)."""
+  ) -> None:
+    """Uploads the inputs of one batch of episodes and resets every world to its first observation.
+    params (nworld, nparam); behaviour, reset_seed, noise_seed, world_group, collect, active (nworld,);
+    norm_mean/std (ngroup, nobs), identity when None."""
     n, L = self.nworld, self.layout
     if params.shape != (n, self.net.nparam):
       raise ValueError(f"params has shape {params.shape}; expected {(n, self.net.nparam)}")
@@ -284,7 +284,7 @@ class Rollout:
       self._graph = None  # the noise std is baked into the captured launches
     self.noise_std = float(action_noise)
     zeros = np.zeros(n, dtype=np.int32)
-    self.params.assign(params.astype(np.float32))
+    self.params.assign(np.ascontiguousarray(params.T, dtype=np.float32))
     self.behaviour.assign(np.asarray(behaviour, dtype=np.int32))
     self.reset_seed.assign(np.asarray(reset_seed, dtype=np.int32))
     self.noise_seed.assign(np.asarray(noise_seed, dtype=np.int32))
@@ -295,6 +295,13 @@ class Rollout:
     self.norm_std.assign(np.ones((self.ngroup, L.nobs), np.float32) if norm_std is None else norm_std.astype(np.float32))
     with wp.ScopedDevice(self.device):
       self._reset()
+
+  def evaluate(self, *args, trajectory: "Trajectory | None" = None, **kwargs) -> RolloutResult:
+    """Runs one episode in every active world (arguments as ``reset``). Inactive worlds report length 0
+    and return 0. With a ``trajectory``, the steps run eagerly and are recorded into it (for replay and
+    analysis: one host copy per step)."""
+    self.reset(*args, **kwargs)
+    n = self.nworld
     steps = 0
     while steps < self.env_cfg.max_steps:
       if trajectory is None:
