@@ -9,7 +9,7 @@ from pathlib import Path
 
 import pytest
 from hydra import compose, initialize_config_dir
-from mcap.reader import make_reader
+from mcap.reader import NonSeekingReader
 from omegaconf import OmegaConf
 
 from warpevo.cli import CONF_DIR, UsageError, check_overrides
