@@ -42,7 +42,7 @@ def test_every_condition_trains(env, network, strategy, tmp_path):
   assert written["replications"][0]["seed"] == 1
   assert not (tmp_path / "summary.json.tmp").exists()
   with open(tmp_path / "seed_1.mcap", "rb") as f:
-    topics = [ch.topic for _, ch, _ in NonSeekingReader(f).iter_messages()]  # file order
+    topics = [ch.topic for _, ch, _ in NonSeekingReader(f).iter_messages(log_time_order=False)]  # file order
   assert topics.count("/generation") == 2 and topics[0] == "/run" and topics[-1] == "/summary"
 
 
