@@ -1,5 +1,5 @@
-"""warpevo-train end to end: every group choice composes and trains, multirun writes one dir per job,
-and bad input gets one line naming the value and the choices, exit 2, and no run directory."""
+"""warpevo-train end to end: every group choice composes and trains, presets compose, multirun writes one
+dir per job (bad input: tests/test_bad_input.py)."""
 
 import json
 import os
@@ -12,7 +12,7 @@ from hydra import compose, initialize_config_dir
 from mcap.reader import NonSeekingReader
 from omegaconf import OmegaConf
 
-from warpevo.cli import CONF_DIR, UsageError, check_overrides
+from warpevo.cli import CONF_DIR
 from warpevo.config import register
 from warpevo.train import run
 
@@ -53,39 +53,6 @@ def test_presets_compose():
   assert (p.env.name, p.network.hidden, p.budget_steps, p.es.pairs, p.es.sigma) == ("ant", 100, 100_000_000, 20, 0.02)
   h = config(["experiment=paper_hopper", "network=gated", "es.sigma=0.03"])
   assert (h.network.type, h.es.sigma, h.strategy.name, h.budget_steps) == ("gated", 0.03, "paired", 50_000_000)
-
-
-@pytest.mark.parametrize(
-  "args,message",
-  [
-    (["env=walker"], "unknown env 'walker'; valid choices: ant, hopper"),
-    (["network=lstm"], "unknown network 'lstm'; valid choices: gated, standard"),
-    (["strategy=paired,third"], "unknown strategy 'third'; valid choices: paired, per_behaviour"),
-    (["experiment=paper"], "unknown experiment 'paper'; valid choices: paper_ant, paper_hopper, quickstart"),
-    (["es.sigma=0"], "es.sigma=0.0 must be > 0"),
-    (["es.sigma=-0.1"], "es.sigma=-0.1 must be > 0"),
-    (["budget_steps=-5"], "budget_steps=-5 must be > 0"),
-    (["es.pairs=abc"], "Value 'abc' of type 'str' could not be converted to Integer"),
-    (["es.sigmaa=1"], "unknown key 'es.sigmaa'; valid keys under es: "),
-    (["lr=0.1"], "unknown key 'lr'; valid keys: "),
-    (["network.split=half", "network=gated"], "unknown network.split 'half'; valid choices: paper, reference_code"),
-    (["env.reward_variant=code"], "unknown env.reward_variant 'code'; valid choices: paper, reference_code"),
-    (["device=tpu"], "unknown device 'tpu'; valid choices: auto, cpu, cuda:N"),
-    (["seed=1,2,x"], "Value 'x' of type 'str' could not be converted to Integer"),
-  ],
-)
-def test_bad_input_is_one_clear_line(args, message):
-  with pytest.raises(UsageError) as e:
-    check_overrides(args)
-  assert message in str(e.value) and "\n" not in str(e.value)
-
-
-def test_bad_input_exits_2_without_traceback_or_run_dir(tmp_path):
-  p = cli(["env=walker"], tmp_path)
-  assert p.returncode == 2
-  lines = [ln for ln in p.stderr.splitlines() if ln.strip() and "Warp CUDA warning" not in ln]
-  assert lines == ["warpevo-train: error: unknown env 'walker'; valid choices: ant, hopper"]
-  assert not (tmp_path / "runs").exists()
 
 
 def test_multirun_writes_every_job(tmp_path):

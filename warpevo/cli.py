@@ -41,6 +41,19 @@ def _first_line(e: BaseException) -> str:
   return ": ".join(parts) or "invalid override"
 
 
+def _check_writable(key: str, path: str) -> None:
+  """The output dir must be creatable: its nearest existing ancestor must take a new directory."""
+  import tempfile
+
+  parent = Path(path).absolute()
+  while not parent.exists():
+    parent = parent.parent
+  try:
+    Path(tempfile.mkdtemp(dir=parent, prefix=".warpevo-write-check-")).rmdir()
+  except OSError as e:
+    raise UsageError(f"{key}={path!r} cannot be created: {parent} is not writable ({e.strerror})") from None
+
+
 def check_overrides(args: list[str]) -> None:
   """Raises UsageError for an unknown group choice, an unknown key, a value of the wrong type or out of
   range, or an unknown device: every value of every sweep is checked."""
@@ -60,6 +73,8 @@ def check_overrides(args: list[str]) -> None:
   cases: list[tuple[str, list[str]]] = []
   for o in overrides:
     key = o.key_or_group
+    if key in ("hydra.run.dir", "hydra.sweep.dir") and not o.is_sweep_override():
+      _check_writable(key, o.get_value_element_as_str())
     if key == "hydra" or key.startswith("hydra."):
       continue
     values = list(o.sweep_string_iterator()) if o.is_sweep_override() else [o.get_value_element_as_str()]

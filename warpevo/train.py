@@ -15,6 +15,7 @@ import time
 import hydra
 import numpy as np
 from hydra.core.hydra_config import HydraConfig
+from hydra.types import RunMode
 from omegaconf import DictConfig, OmegaConf
 
 from . import checkpoint
@@ -165,22 +166,33 @@ def run(cfg: Config, out_dir: str, records: dict | None = None) -> list[dict]:
 
 
 register()
+FAILED_JOBS: list[str] = []  # multirun jobs that failed, reported after the sweep
 
 
 @hydra.main(config_path=CONF_DIR, config_name="config", version_base="1.3")
 def _app(dcfg: DictConfig) -> None:
   cfg: Config = OmegaConf.to_object(dcfg)
+  hc = HydraConfig.get()
   try:
     if cfg.resume:
       from . import resume
 
       records = resume.load(cfg.resume)
-      run(resume.resolve(records, list(HydraConfig.get().overrides.task), cfg.resume_force), cfg.resume, records)
+      run(resume.resolve(records, list(hc.overrides.task), cfg.resume_force), cfg.resume, records)
     else:
-      run(cfg, HydraConfig.get().runtime.output_dir)
-  except ValueError as e:
-    print(f"warpevo-train: error: {e}", file=sys.stderr)
-    raise SystemExit(2) from None
+      run(cfg, hc.runtime.output_dir)
+  except Exception as e:
+    if hc.mode != RunMode.MULTIRUN:
+      if isinstance(e, ValueError):
+        print(f"warpevo-train: error: {e}", file=sys.stderr)
+        raise SystemExit(2) from None
+      raise
+    # One job's failure must not cost the others their results: note it in its dir and go on.
+    line = f"{type(e).__name__}: {e}".splitlines()[0]
+    with open(os.path.join(hc.runtime.output_dir, "error.txt"), "w") as f:
+      f.write(line + "\n")
+    FAILED_JOBS.append(f"job {hc.job.num} ({' '.join(hc.overrides.task)}): {line}")
+    print(f"warpevo-train: job {hc.job.num} failed: {line}", file=sys.stderr)
 
 
 def main() -> None:
@@ -193,3 +205,8 @@ def main() -> None:
   if resume_dir and not any(a.startswith("hydra.run.dir=") for a in sys.argv):
     sys.argv += [f"hydra.run.dir={resume_dir}", "hydra.output_subdir=null"]  # continue in place, keep its .hydra/
   _app()
+  if FAILED_JOBS:
+    print(f"warpevo-train: {len(FAILED_JOBS)} job(s) failed (the others' results are complete):", file=sys.stderr)
+    for job in FAILED_JOBS:
+      print(f"  {job}", file=sys.stderr)
+    raise SystemExit(1)

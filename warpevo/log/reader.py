@@ -5,7 +5,9 @@ from __future__ import annotations
 
 import dataclasses
 import json
+import struct
 
+from mcap.exceptions import EndOfFile, InvalidMagic
 from mcap.reader import NonSeekingReader
 
 from . import schemas
@@ -55,7 +57,11 @@ def read(path: str) -> RunRecord:
           setattr(rec, _SLOTS[topic], data)
         else:
           getattr(rec, _LISTS[topic]).append(data)
-    except Exception as e:  # a cut file ends in a partial record
+    except InvalidMagic:
+      rec.truncated = "not an MCAP file: bad magic bytes"
+    except (EndOfFile, struct.error):  # a cut file ends inside a record
+      rec.truncated = "the file ends inside a record: cut short"
+    except Exception as e:
       rec.truncated = f"{type(e).__name__}: {e}"
   if rec.run is None and rec.truncated is None:
     rec.truncated = "no /run message: not a warpevo log"

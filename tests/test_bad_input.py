@@ -1,0 +1,69 @@
+"""Every row of tools/bad_inputs.py (docs/bad-input.md): the exact one-line error, exit code 2."""
+
+import shutil
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+from warpevo.cli import UsageError, check_overrides
+from warpevo.tools import inspect_run, replay, report
+from warpevo.tools.bad_inputs import CASES
+from warpevo.train import run
+
+TOOLS = {"warpevo-inspect": inspect_run.main, "warpevo-report": report.main, "warpevo-replay": replay.main}
+
+
+@pytest.fixture(scope="module")
+def scratch(tmp_path_factory):
+  d = tmp_path_factory.mktemp("bad")
+  from hydra import compose, initialize_config_dir
+  from omegaconf import OmegaConf
+
+  from warpevo.cli import CONF_DIR
+  from warpevo.config import register
+
+  register()
+  with initialize_config_dir(config_dir=CONF_DIR, version_base="1.3"):
+    cfg = OmegaConf.to_object(compose("config", ["max_generations=1", "es.pairs=1", "env.max_steps=10", "device=cpu", "quiet=true"]))
+  run(cfg, str(d / "finished"))
+  (d / "corrupt").mkdir()
+  (d / "corrupt" / "seed_1.mcap").write_bytes(b"garbage\x00" * 8)
+  (d / "junk.mcap").write_bytes(b"not an mcap")
+  (d / "cut.mcap").write_bytes((d / "finished" / "seed_1.mcap").read_bytes()[:20])
+  (d / "empty").mkdir()
+  return d
+
+
+@pytest.mark.parametrize("prog,args,message", CASES, ids=[" ".join(c[1]) for c in CASES])
+def test_bad_input(prog, args, message, scratch, capsys):
+  args = [a.replace("{dir}", str(scratch)) for a in args]
+  message = message.replace("{dir}", str(scratch))
+  if prog == "warpevo-train":
+    with pytest.raises(UsageError) as e:
+      check_overrides(args)
+    assert str(e.value) == message
+  else:
+    assert TOOLS[prog](args) == 2
+    assert capsys.readouterr().err.strip() == f"{prog}: error: {message}"
+
+
+def test_at_least_twenty_cases():
+  assert len(CASES) >= 20
+
+
+def test_train_exit_code_and_stderr(tmp_path):
+  p = subprocess.run([sys.executable, "-m", "warpevo", "es.sigma=0"], cwd=tmp_path, capture_output=True, text=True, timeout=300)
+  err = [ln for ln in p.stderr.splitlines() if ln.strip() and "CUDA" not in ln]
+  assert p.returncode == 2 and err == ["warpevo-train: error: es.sigma=0.0 must be > 0"]
+  assert not (tmp_path / "runs").exists()
+
+
+def test_multirun_keeps_other_jobs_when_one_fails(tmp_path):
+  args = ["-m", "network=gated", "network.split=reference_code", "network.hidden=50,1", "max_generations=1", "es.pairs=1", "env.max_steps=10", "device=cpu", "quiet=true", f"hydra.sweep.dir={tmp_path}"]
+  p = subprocess.run([sys.executable, "-m", "warpevo", *args], capture_output=True, text=True, timeout=300)
+  assert p.returncode == 1
+  assert (tmp_path / "0" / "summary.json").exists() and not (tmp_path / "1" / "summary.json").exists()
+  assert "leaves no gated unit" in (tmp_path / "1" / "error.txt").read_text()
+  assert "1 job(s) failed" in p.stderr and "job 1 (" in p.stderr

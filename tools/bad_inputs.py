@@ -1,0 +1,46 @@
+"""The catalogue of bad inputs and the exact one-line error each gets (docs/bad-input.md is generated from
+it; tests/test_bad_input.py runs every case). ``{dir}`` stands for a scratch directory the test makes:
+``{dir}/finished`` holds a finished run, ``{dir}/corrupt`` a run whose log is corrupted, ``{dir}/junk.mcap``
+a file that is not MCAP, ``{dir}/cut.mcap`` a log cut after its first bytes."""
+
+ES_KEYS = "es.beta1, es.beta2, es.epsilon, es.lr, es.name, es.normalizer_all, es.normalizer_fraction, es.normalizer_var_floor, es.pairs, es.sigma, es.weight_decay"
+TOP_KEYS = "budget_steps, checkpoint_every, device, env, es, experiment, max_generations, network, physics, quiet, replications, resume, resume_force, rollout, seed, strategy"
+
+# (program, arguments, the error line after "<program>: error: ")
+CASES: list[tuple[str, list[str], str]] = [
+  ("warpevo-train", ["env=walker"], "unknown env 'walker'; valid choices: ant, hopper"),
+  ("warpevo-train", ["network=lstm"], "unknown network 'lstm'; valid choices: gated, standard"),
+  ("warpevo-train", ["strategy=third"], "unknown strategy 'third'; valid choices: paired, per_behaviour"),
+  ("warpevo-train", ["-m", "strategy=paired,third"], "unknown strategy 'third'; valid choices: paired, per_behaviour"),
+  ("warpevo-train", ["es=cma"], "unknown es 'cma'; valid choices: openai"),
+  ("warpevo-train", ["experiment=paper"], "unknown experiment 'paper'; valid choices: paper_ant, paper_hopper, quickstart"),
+  ("warpevo-train", ["es.sigma=0"], "es.sigma=0.0 must be > 0"),
+  ("warpevo-train", ["es.sigma=-0.1"], "es.sigma=-0.1 must be > 0"),
+  ("warpevo-train", ["es.lr=0"], "es.lr=0.0 must be > 0"),
+  ("warpevo-train", ["budget_steps=0"], "budget_steps=0 must be > 0"),
+  ("warpevo-train", ["budget_steps=-5"], "budget_steps=-5 must be > 0"),
+  ("warpevo-train", ["replications=0"], "replications=0 must be > 0"),
+  ("warpevo-train", ["max_generations=0"], "max_generations=0 must be > 0"),
+  ("warpevo-train", ["es.beta1=1"], "es.beta1=1.0, es.beta2=0.999 must be in [0, 1)"),
+  ("warpevo-train", ["es.normalizer_fraction=1.5"], "es.normalizer_fraction=1.5 must be in (0, 1]"),
+  ("warpevo-train", ["es.pairs=abc"], "Error merging override es.pairs=abc: Value 'abc' of type 'str' could not be converted to Integer"),
+  ("warpevo-train", ["seed=1.5"], "Error merging override seed=1.5: Value '1.5' of type 'float' could not be converted to Integer"),
+  ("warpevo-train", ["quiet=maybe"], "Error merging override quiet=maybe: Value 'maybe' is not a valid bool (type str)"),
+  ("warpevo-train", ["es.sigmaa=1"], f"unknown key 'es.sigmaa'; valid keys under es: {ES_KEYS}"),
+  ("warpevo-train", ["lr=0.1"], f"unknown key 'lr'; valid keys: {TOP_KEYS}"),
+  ("warpevo-train", ["network=gated", "network.split=half"], "unknown network.split 'half'; valid choices: paper, reference_code"),
+  ("warpevo-train", ["env.reward_variant=code"], "unknown env.reward_variant 'code'; valid choices: paper, reference_code"),
+  ("warpevo-train", ["device=tpu"], "unknown device 'tpu'; valid choices: auto, cpu, cuda:N"),
+  ("warpevo-train", ["hydra.run.dir=/proc/warpevo"], "hydra.run.dir='/proc/warpevo' cannot be created: /proc is not writable (No such file or directory)"),
+  ("warpevo-train", ["resume=/nonexistent"], "resume='/nonexistent': no such directory"),
+  ("warpevo-train", ["resume={dir}"], "resume='{dir}': no seed_*.mcap run logs there"),
+  ("warpevo-train", ["resume={dir}/finished"], "resume='{dir}/finished': the run already finished (summary.json is there)"),
+  ("warpevo-train", ["resume={dir}/corrupt"], "resume='{dir}/corrupt': seed_1.mcap is not a readable warpevo log (not an MCAP file: bad magic bytes)"),
+  ("warpevo-inspect", ["{dir}/missing.mcap"], "cannot read '{dir}/missing.mcap': No such file or directory"),
+  ("warpevo-inspect", ["{dir}/junk.mcap"], "'{dir}/junk.mcap' is not a warpevo run log (not an MCAP file: bad magic bytes)"),
+  ("warpevo-inspect", ["{dir}/cut.mcap"], "'{dir}/cut.mcap' is not a warpevo run log (the file ends inside a record: cut short)"),
+  ("warpevo-report", ["{dir}/nowhere"], "no such file or directory: '{dir}/nowhere'"),
+  ("warpevo-report", ["{dir}/empty"], "no warpevo run logs (seed_*.mcap) with a post-evaluation under '{dir}/empty'"),
+  ("warpevo-replay", ["{dir}/missing.mcap"], "no such file: '{dir}/missing.mcap'"),
+  ("warpevo-replay", ["{dir}/junk.mcap"], "'{dir}/junk.mcap' is not a warpevo run log (not an MCAP file: bad magic bytes)"),
+]
