@@ -28,7 +28,9 @@ def pytest_collection_modifyitems(config, items):
       item.add_marker(skip)
 
 
-def make_rollout(env_name: str, nworld: int, max_steps: int = 50, device: str = "cpu", network: NetworkConfig | None = None, physics: PhysicsConfig | None = None, **env_kw) -> Rollout:
+def make_rollout(
+  env_name: str, nworld: int, max_steps: int = 50, device: str = "cpu", network: NetworkConfig | None = None, physics: PhysicsConfig | None = None, **env_kw
+) -> Rollout:
   env = get_env(env_name)
   net_cfg = network or NetworkConfig(hidden=env.hidden)
   nin = {"hopper": 17, "ant": 30}[env_name]

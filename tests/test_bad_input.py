@@ -1,9 +1,7 @@
 """Every row of tools/bad_inputs.py (docs/bad-input.md): the exact one-line error, exit code 2."""
 
-import shutil
 import subprocess
 import sys
-from pathlib import Path
 
 import pytest
 
@@ -61,7 +59,18 @@ def test_train_exit_code_and_stderr(tmp_path):
 
 
 def test_multirun_keeps_other_jobs_when_one_fails(tmp_path):
-  args = ["-m", "network=gated", "network.split=reference_code", "network.hidden=50,1", "max_generations=1", "es.pairs=1", "env.max_steps=10", "device=cpu", "quiet=true", f"hydra.sweep.dir={tmp_path}"]
+  args = [
+    "-m",
+    "network=gated",
+    "network.split=reference_code",
+    "network.hidden=50,1",
+    "max_generations=1",
+    "es.pairs=1",
+    "env.max_steps=10",
+    "device=cpu",
+    "quiet=true",
+    f"hydra.sweep.dir={tmp_path}",
+  ]
   p = subprocess.run([sys.executable, "-m", "warpevo", *args], capture_output=True, text=True, timeout=300)
   assert p.returncode == 1
   assert (tmp_path / "0" / "summary.json").exists() and not (tmp_path / "1" / "summary.json").exists()

@@ -3,8 +3,8 @@ runs end to end. Marked ``gpu``: skipped without a CUDA device."""
 
 import numpy as np
 import pytest
-
 from conftest import make_rollout, random_params
+
 from warpevo.config import Config, EnvConfig, PhysicsConfig, StrategyConfig
 from warpevo.trainer import Trainer
 

@@ -31,7 +31,12 @@ def runs(tmp_path_factory):
   register()
   for strategy in ("paired", "per_behaviour"):
     with initialize_config_dir(config_dir=CONF_DIR, version_base="1.3"):
-      cfg = OmegaConf.to_object(compose("config", [f"strategy={strategy}", "replications=2", "max_generations=3", "es.pairs=2", "env.max_steps=25", "device=cpu", "quiet=true", "checkpoint_every=1"]))
+      cfg = OmegaConf.to_object(
+        compose(
+          "config",
+          [f"strategy={strategy}", "replications=2", "max_generations=3", "es.pairs=2", "env.max_steps=25", "device=cpu", "quiet=true", "checkpoint_every=1"],
+        )
+      )
     run(cfg, str(root / strategy))
   return root
 

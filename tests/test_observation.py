@@ -32,12 +32,22 @@ def test_hopper_posed(hopper4):
   o = observe(hopper4, qpos, qvel, [1.0], behaviour=0)
   expected = [
     0.3,  # z − z_initial
-    0.0, 1.0,  # sin, cos of the angle to (1000, 0): straight ahead
-    0.3 * 1.0, 0.0, 0.3 * -0.4,  # 0.3·v in the yaw frame
-    0.0, 0.2,  # roll, pitch
-    rel(-0.5, *RANGE_THIGH), 0.2, rel(-1.0, *RANGE_THIGH), -0.3, rel(0.3, *RANGE_FOOT), 1.0,
+    0.0,
+    1.0,  # sin, cos of the angle to (1000, 0): straight ahead
+    0.3 * 1.0,
+    0.0,
+    0.3 * -0.4,  # 0.3·v in the yaw frame
+    0.0,
+    0.2,  # roll, pitch
+    rel(-0.5, *RANGE_THIGH),
+    0.2,
+    rel(-1.0, *RANGE_THIGH),
+    -0.3,
+    rel(0.3, *RANGE_FOOT),
+    1.0,
     1.0,  # foot contact (previous step's)
-    5.0, 0.0,  # behaviour 1
+    5.0,
+    0.0,  # behaviour 1
   ]
   assert o.shape == (17,)
   np.testing.assert_allclose(o, expected, atol=1e-6)

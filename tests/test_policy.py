@@ -4,8 +4,8 @@ action noise, and the parameter layout and genome converter."""
 import numpy as np
 import pytest
 import warp as wp
-
 from conftest import make_rollout
+
 from warpevo.config import NetworkConfig
 from warpevo.network import NetworkSpec
 

@@ -7,8 +7,8 @@ import math
 import numpy as np
 import pytest
 import warp as wp
-
 from conftest import random_params
+
 from warpevo.config import EnvConfig, NetworkConfig, PhysicsConfig, RolloutConfig
 from warpevo.envs import get_env, reward_weights
 from warpevo.network import NetworkSpec
@@ -53,13 +53,16 @@ def ant_terms(qpos, ctrl, lower, upper):
   step = np.hypot(dx, dy)
   self_angle = np.arctan2(dy, dx) - yaw[1:]
   rel = 2 * (qpos[1:, :, 7:] - (lower + upper) / 2) / (upper - lower)
-  return np.stack([
-    step * np.cos(self_angle - math.pi / 4),
-    step * np.cos(self_angle + math.pi / 4),
-    np.ones_like(step),
-    (ctrl**2).mean(-1),
-    (np.abs(rel) > 0.99).sum(-1).astype(float),
-  ], -1)
+  return np.stack(
+    [
+      step * np.cos(self_angle - math.pi / 4),
+      step * np.cos(self_angle + math.pi / 4),
+      np.ones_like(step),
+      (ctrl**2).mean(-1),
+      (np.abs(rel) > 0.99).sum(-1).astype(float),
+    ],
+    -1,
+  )
 
 
 @pytest.mark.parametrize("variant,jump_weight", [("paper", 2.0), ("reference_code", 1.0)])

@@ -2,8 +2,8 @@
 
 import numpy as np
 import warp as wp
-
 from conftest import make_rollout, random_params
+
 from warpevo.rollout import REASONS
 
 

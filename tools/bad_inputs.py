@@ -3,7 +3,9 @@ it; tests/test_bad_input.py runs every case). ``{dir}`` stands for a scratch dir
 ``{dir}/finished`` holds a finished run, ``{dir}/corrupt`` a run whose log is corrupted, ``{dir}/junk.mcap``
 a file that is not MCAP, ``{dir}/cut.mcap`` a log cut after its first bytes."""
 
-ES_KEYS = "es.beta1, es.beta2, es.epsilon, es.lr, es.name, es.normalizer_all, es.normalizer_fraction, es.normalizer_var_floor, es.pairs, es.sigma, es.weight_decay"
+ES_KEYS = (
+  "es.beta1, es.beta2, es.epsilon, es.lr, es.name, es.normalizer_all, es.normalizer_fraction, es.normalizer_var_floor, es.pairs, es.sigma, es.weight_decay"
+)
 TOP_KEYS = "budget_steps, checkpoint_every, device, env, es, experiment, max_generations, network, physics, quiet, replications, resume, resume_force, rollout, seed, strategy"
 
 # (program, arguments, the error line after "<program>: error: ")

@@ -22,13 +22,13 @@ import mujoco_warp as mjw
 import numpy as np
 import warp as wp
 
+from warpevo import physics
 from warpevo.config import Config, EnvConfig, NetworkConfig, PhysicsConfig, RolloutConfig, StrategyConfig
 from warpevo.device import resolve
 from warpevo.envs import get_env
 from warpevo.network import NetworkSpec
 from warpevo.rollout import EnvLayout, Rollout
 from warpevo.trainer import Trainer
-from warpevo import physics
 
 
 def emit(case: str, metric: str, value: float) -> None:
@@ -45,9 +45,11 @@ def _timed_graph(fn, device: str, steps: int, repeats: int) -> float:
           fn()
       run = lambda: wp.capture_launch(cap.graph)  # noqa: E731
     else:
+
       def run():
         for _ in range(steps):
           fn()
+
     run()
     wp.synchronize_device(device)
     best = np.inf
@@ -79,11 +81,13 @@ def throughput(env_name: str, nworld: int, device: str, steps: int, repeats: int
     wp.synchronize_device(device)
   emit(case, "compile_s", time.perf_counter() - t0)
   sec_rollout = _timed_graph(r.control_step, device, steps, repeats)
+
   # Raw MJWarp on the same model and data, continuing from the states the rollout reached, the policy's
   # last controls held: the same physics work without warpevo's kernels.
   def raw():
     for _ in range(pcfg.substeps):
       mjw.step(r.m, r.d)
+
   sec_raw = _timed_graph(raw, device, steps, repeats)
   emit(case, "raw_control_steps_per_s", nworld / sec_raw)
   emit(case, "raw_physics_steps_per_s", nworld * pcfg.substeps / sec_raw)

@@ -10,7 +10,18 @@ import sys
 
 from warpevo.log.reader import RunRecord, read
 
-COLUMNS = ("generation", "steps", "fitness_best", "fitness_mean", "fitness_centroid", "post_fitness", "best_fitness", "best_post_fitness", "length_mean", "failed")
+COLUMNS = (
+  "generation",
+  "steps",
+  "fitness_best",
+  "fitness_mean",
+  "fitness_centroid",
+  "post_fitness",
+  "best_fitness",
+  "best_post_fitness",
+  "length_mean",
+  "failed",
+)
 
 
 def rows(rec: RunRecord) -> list[dict]:
@@ -43,12 +54,18 @@ def describe(rec: RunRecord) -> str:
   if rec.run:
     c = rec.config
     lines.append(f"replication: {rec.run['replication']} (seed {rec.run['seed']}), {rec.run['nparam']} parameters, {rec.run['nobs']} inputs")
-    lines.append(f"condition: env={c['env']['name']} network={c['network']['type']}" + (f" ({c['network']['split']})" if c["network"]["type"] == "gated" else "") + f" strategy={c['strategy']['name']}")
+    lines.append(
+      f"condition: env={c['env']['name']} network={c['network']['type']}"
+      + (f" ({c['network']['split']})" if c["network"]["type"] == "gated" else "")
+      + f" strategy={c['strategy']['name']}"
+    )
     lines.append("config: " + " ".join(f"{k}={v}" for k, v in c["es"].items()) + f" budget_steps={c['budget_steps']} max_generations={c['max_generations']}")
     lines.append("versions: " + " ".join(f"{k}={v}" for k, v in rec.run["versions"].items()))
   if rec.summary:
     s = rec.summary
-    lines.append(f"summary: best fitness {s['best_fitness']}, best post-evaluation {s['best_post_fitness']} (generation {s['best_post_generation']}), {s['steps']} steps, {s['generations']} generations, {s['wall_time']:.1f} s")
+    lines.append(
+      f"summary: best fitness {s['best_fitness']}, best post-evaluation {s['best_post_fitness']} (generation {s['best_post_generation']}), {s['steps']} steps, {s['generations']} generations, {s['wall_time']:.1f} s"
+    )
   elif rec.generations:
     g = rec.generations[-1]
     lines.append(f"last generation: {g['generation']}, {g['steps']} steps, best post-evaluation so far {g['best_post_fitness']}")

@@ -82,12 +82,11 @@ def heatmap(usage: dict, path: Path) -> None:
 
 
 def replay(path: str, out: str | None, device: str, episodes: int, draw: bool) -> dict:
-  from warpevo import analysis
+  from warpevo import analysis, physics
   from warpevo.config import from_dict
   from warpevo.envs import BEHAVIOURS, get_env
   from warpevo.network import NetworkSpec
   from warpevo.rollout import EnvLayout, Rollout, Trajectory
-  from warpevo import physics
   from warpevo.trainer import post_seeds
 
   rec = read(path)
@@ -110,8 +109,14 @@ def replay(path: str, out: str | None, device: str, episodes: int, draw: bool) -
   behaviour = np.concatenate([np.arange(post) % BEHAVIOURS, np.arange(extra) % BEHAVIOURS])
   traj = Trajectory()
   res = r.evaluate(
-    np.tile(theta, (n, 1)), behaviour, np.concatenate([reset_seed, rng.integers(2**31 - 1, size=extra)]), np.concatenate([noise_seed, rng.integers(2**31 - 1, size=extra)]),
-    norm_mean=mean[None], norm_std=std[None], action_noise=cfg.network.action_noise, trajectory=traj,
+    np.tile(theta, (n, 1)),
+    behaviour,
+    np.concatenate([reset_seed, rng.integers(2**31 - 1, size=extra)]),
+    np.concatenate([noise_seed, rng.integers(2**31 - 1, size=extra)]),
+    norm_mean=mean[None],
+    norm_std=std[None],
+    action_noise=cfg.network.action_noise,
+    trajectory=traj,
   )
   m = analysis.behaviour_matrix(res.term_sums, behaviour, r.weights)
   obs = [np.concatenate([traj.world(w)["obs"] for w in range(n) if behaviour[w] == b]) for b in range(BEHAVIOURS)]
@@ -155,12 +160,17 @@ def main(argv: list[str] | None = None) -> int:
   except ValueError as e:
     print(f"warpevo-replay: error: {e}", file=sys.stderr)
     return 2
-  print(f"post-evaluation returns: {', '.join(f'{x:.2f}' for x in res['post_evaluation_returns'])} (fitness {res['post_evaluation_fitness']:.2f}; logged {res['logged_best_post_fitness']})")
+  print(
+    f"post-evaluation returns: {', '.join(f'{x:.2f}' for x in res['post_evaluation_returns'])} (fitness {res['post_evaluation_fitness']:.2f}; logged {res['logged_best_post_fitness']})"
+  )
   m = res["behaviour_matrix"]
   print("behaviour matrix (rows: commanded, columns: reward of behaviour 1, 2):")
   for c in range(2):
     print(f"  behaviour {c + 1}: {m[c][0]:10.2f} {m[c][1]:10.2f}")
-  print(f"differentiation {res['differentiation']:.2f}; unit separation {res['separation_activation']:.3f}" + (f", gate separation {res['separation_gate']:.3f}" if res["separation_gate"] is not None else ""))
+  print(
+    f"differentiation {res['differentiation']:.2f}; unit separation {res['separation_activation']:.3f}"
+    + (f", gate separation {res['separation_gate']:.3f}" if res["separation_gate"] is not None else "")
+  )
   print(f"written: {res['out']}")
   return 0
 

@@ -116,7 +116,11 @@ def markdown(groups: dict, figs: list[str]) -> str:
   incomplete = [r.path for recs in groups.values() for r in recs if not r.complete]
   if incomplete:
     lines += ["", f"Incomplete runs (last recorded best post-evaluation used): {', '.join(incomplete)}"]
-  lines += ["", "warpevo's progress rewards use the torso's (x, y): ~10% (Hopper) / ~5% (Ant) larger than the study's for the same motion, and the physics differ (MuJoCo vs pybullet): compare rankings and effect sizes with the paper, not raw fitness.", ""]
+  lines += [
+    "",
+    "warpevo's progress rewards use the torso's (x, y): ~10% (Hopper) / ~5% (Ant) larger than the study's for the same motion, and the physics differ (MuJoCo vs pybullet): compare rankings and effect sizes with the paper, not raw fitness.",
+    "",
+  ]
   lines += [f"![{f}]({f})" for f in figs]
   return "\n".join(lines) + "\n"
 

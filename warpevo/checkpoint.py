@@ -62,7 +62,12 @@ def restore(rep: Replication, msg: dict) -> None:
   r = msg["rng"]
   if r["bit_generator"] != rep.rng.bit_generator.state["bit_generator"]:
     raise ValueError(f"checkpoint RNG {r['bit_generator']!r} is not this run's {rep.rng.bit_generator.state['bit_generator']!r}")
-  rep.rng.bit_generator.state = {"bit_generator": r["bit_generator"], "state": {"state": int(r["state"]), "inc": int(r["inc"])}, "has_uint32": int(r["has_uint32"]), "uinteger": int(r["uinteger"])}
+  rep.rng.bit_generator.state = {
+    "bit_generator": r["bit_generator"],
+    "state": {"state": int(r["state"]), "inc": int(r["inc"])},
+    "has_uint32": int(r["has_uint32"]),
+    "uinteger": int(r["uinteger"]),
+  }
   p = msg["pending"]
   rep.pending = None if p is None else Pending(decode(p["theta"], (nparam,)), p["generation"])
   rep.best = _unrecord(msg["best"]["best"], nparam, nobs)

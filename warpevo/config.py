@@ -8,7 +8,6 @@ from __future__ import annotations
 
 import dataclasses
 from dataclasses import dataclass, field
-from typing import Optional
 
 from omegaconf import MISSING
 
@@ -123,13 +122,13 @@ class Config:
   """auto (CUDA when present), cpu or cuda:N."""
   budget_steps: int = 50_000_000
   """Stop at the first generation boundary past this many live episode steps (per replication)."""
-  max_generations: Optional[int] = None
+  max_generations: int | None = None
   """Also stop after this many generations."""
   quiet: bool = False
   """No per-generation progress lines."""
   checkpoint_every: int = 10
   """Generations between checkpoints in the log (and one at the end)."""
-  resume: Optional[str] = None
+  resume: str | None = None
   """A run dir to continue from its last checkpoints (its own config is used; see warpevo/resume.py)."""
   resume_force: bool = False
   """Resume even when an override would change results."""

@@ -24,7 +24,7 @@ class NetworkSpec:
   ngated: int  # hidden units that reach the outputs gated; 0 for the standard network
 
   @staticmethod
-  def build(cfg: NetworkConfig, nin: int, nout: int) -> "NetworkSpec":
+  def build(cfg: NetworkConfig, nin: int, nout: int) -> NetworkSpec:
     """Gated units: nhidden/2 (``paper``) or (nin + nhidden)/2 − nin (``reference_code``, the study's code,
     which let only 16 of 50 Hopper and 35 of 100 Ant units reach the motors). Unit k is gated by unit
     k + nhidden/2."""

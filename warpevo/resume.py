@@ -70,7 +70,9 @@ def resolve(records: dict[int, RunRecord], overrides: list[str], force: bool) ->
   changed = [k for k in new if k not in RESUMABLE and new[k] != old.get(k)]
   if changed and not force:
     k = changed[0]
-    raise ValueError(f"resume: {k}={new[k]} differs from the run's {k}={old.get(k)} and would change its results; resumable keys: {', '.join(sorted(RESUMABLE - {'resume', 'resume_force'}))} (or resume_force=true)")
+    raise ValueError(
+      f"resume: {k}={new[k]} differs from the run's {k}={old.get(k)} and would change its results; resumable keys: {', '.join(sorted(RESUMABLE - {'resume', 'resume_force'}))} (or resume_force=true)"
+    )
   seeds = {cfg.seed + k for k in range(cfg.replications)}
   if set(records) != seeds:
     raise ValueError(f"resume: the run has logs for seeds {sorted(records)}; its config needs {sorted(seeds)}")

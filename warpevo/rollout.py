@@ -19,14 +19,12 @@ from warpevo.kernels import contacts, obs_stats, observation, policy, reset, rew
 
 from . import physics
 from .config import EnvConfig, PhysicsConfig, RolloutConfig
+from .device import resolve as _resolve  # noqa: F401  (importing it configures Warp's logging)
 from .envs import BEHAVIOUR_VALUE, BEHAVIOURS, EnvSpec, reward_weights
 from .network import NetworkSpec
-from .device import resolve as _resolve  # noqa: F401  (importing it configures Warp's logging)
 
 # MJWarp overflow bits that mean a capacity was exceeded (its results are then wrong, not just inexact).
-OVERFLOW_MASK = int(
-  mjw.OverflowType.NEFC | mjw.OverflowType.NJMAX_NNZ | mjw.OverflowType.BROADPHASE | mjw.OverflowType.NARROWPHASE | mjw.OverflowType.CCD
-)
+OVERFLOW_MASK = int(mjw.OverflowType.NEFC | mjw.OverflowType.NJMAX_NNZ | mjw.OverflowType.BROADPHASE | mjw.OverflowType.NARROWPHASE | mjw.OverflowType.CCD)
 REASONS = ("running", "fell", "timeout", "nonfinite", "overflow")
 
 
@@ -84,7 +82,7 @@ class EnvLayout:
   park_qpos: np.ndarray
 
   @staticmethod
-  def read(env: EnvSpec, mjm: mujoco.MjModel, substeps: int) -> "EnvLayout":
+  def read(env: EnvSpec, mjm: mujoco.MjModel, substeps: int) -> EnvLayout:
     joints = mjm.actuator_trnid[:, 0]
     torso = mujoco.mj_name2id(mjm, mujoco.mjtObj.mjOBJ_BODY, env.torso)
     root_offset = tuple(float(v) for v in mjm.body_pos[torso]) if env.root_kind == 0 else (0.0, 0.0, 0.0)
@@ -193,7 +191,23 @@ class Rollout:
     self._launch(
       reset.reset_worlds,
       n,
-      [env.root_kind, wp.vec3(*L.root_offset), L.z_initial, wp.vec2(*env.target), self.env_cfg.reset_noise, self.qpos0, self.joint_qposadr, self.park_qpos, self.reset_seed, self.active, self.d.qpos, self.d.qvel, self.track, self.done, self.ndone],
+      [
+        env.root_kind,
+        wp.vec3(*L.root_offset),
+        L.z_initial,
+        wp.vec2(*env.target),
+        self.env_cfg.reset_noise,
+        self.qpos0,
+        self.joint_qposadr,
+        self.park_qpos,
+        self.reset_seed,
+        self.active,
+        self.d.qpos,
+        self.d.qvel,
+        self.track,
+        self.done,
+        self.ndone,
+      ],
     )
     self._observe()
 
@@ -202,7 +216,23 @@ class Rollout:
     self._launch(
       observation.observe,
       self.nworld,
-      [env.root_kind, wp.vec3(*L.root_offset), L.z_initial, wp.vec2(*env.target), self.joint_qposadr, self.joint_dofadr, self.joint_lower, self.joint_upper, BEHAVIOUR_VALUE, self.d.qpos, self.d.qvel, self.feet, self.behaviour, self.done, self.obs],
+      [
+        env.root_kind,
+        wp.vec3(*L.root_offset),
+        L.z_initial,
+        wp.vec2(*env.target),
+        self.joint_qposadr,
+        self.joint_dofadr,
+        self.joint_lower,
+        self.joint_upper,
+        BEHAVIOUR_VALUE,
+        self.d.qpos,
+        self.d.qvel,
+        self.feet,
+        self.behaviour,
+        self.done,
+        self.obs,
+      ],
     )
 
   def _act(self) -> None:
@@ -211,28 +241,80 @@ class Rollout:
     self._launch(
       policy.policy_forward,
       n,
-      [net.nhidden, net.ngated, self.noise_std, self.params, self.obs, self.norm_mean, self.norm_std, self.world_group, self.noise_seed, self.lengths, self.done, self.x, self.hidden, self.d.ctrl],
+      [
+        net.nhidden,
+        net.ngated,
+        self.noise_std,
+        self.params,
+        self.obs,
+        self.norm_mean,
+        self.norm_std,
+        self.world_group,
+        self.noise_seed,
+        self.lengths,
+        self.done,
+        self.x,
+        self.hidden,
+        self.d.ctrl,
+      ],
     )
 
-  def _after_physics(self, trajectory: "Trajectory | None" = None) -> None:
+  def _after_physics(self, trajectory: Trajectory | None = None) -> None:
     L, env, n = self.layout, self.env, self.nworld
     self._observe()
     self._launch(
       reward.reward,
       n,
-      [env.reward_kind, env.root_kind, wp.vec3(*L.root_offset), L.z_initial, wp.vec2(*env.target), L.dt, self.joint_qposadr, self.joint_lower, self.joint_upper, self.weights_wp, self.d.qpos, self.d.ctrl, self.behaviour, self.done, self.track, self.returns, self.term_sums],
+      [
+        env.reward_kind,
+        env.root_kind,
+        wp.vec3(*L.root_offset),
+        L.z_initial,
+        wp.vec2(*env.target),
+        L.dt,
+        self.joint_qposadr,
+        self.joint_lower,
+        self.joint_upper,
+        self.weights_wp,
+        self.d.qpos,
+        self.d.ctrl,
+        self.behaviour,
+        self.done,
+        self.track,
+        self.returns,
+        self.term_sums,
+      ],
     )
     if trajectory is not None:  # the state the reward saw, before a finished world is parked
       trajectory.qpos.append(self.d.qpos.numpy().copy())
     self._launch(
       termination.terminate,
       n,
-      [env.root_kind, wp.vec3(*L.root_offset), env.z_fall, min(env.pitch_limit, 1.0e30), self.env_cfg.max_steps, OVERFLOW_MASK, self.park_qpos, self.d.overflow, self.returns, self.d.qpos, self.d.qvel, self.d.ctrl, self.lengths, self.reasons, self.done, self.ndone],
+      [
+        env.root_kind,
+        wp.vec3(*L.root_offset),
+        env.z_fall,
+        min(env.pitch_limit, 1.0e30),
+        self.env_cfg.max_steps,
+        OVERFLOW_MASK,
+        self.park_qpos,
+        self.d.overflow,
+        self.returns,
+        self.d.qpos,
+        self.d.qvel,
+        self.d.ctrl,
+        self.lengths,
+        self.reasons,
+        self.done,
+        self.ndone,
+      ],
     )
     self.feet.zero_()
-    self._launch(contacts.feet_contact, self.d.naconmax, [L.floor_geom, self.geom_foot, self.d.nacon, self.d.contact.geom, self.d.contact.worldid, self.done, self.feet])
+    self._launch(
+      contacts.feet_contact, self.d.naconmax, [L.floor_geom, self.geom_foot, self.d.nacon, self.d.contact.geom, self.d.contact.worldid, self.done, self.feet]
+    )
 
-  def control_step(self, trajectory: "Trajectory | None" = None) -> None:
+  def control_step(self, trajectory: Trajectory | None = None) -> None:
     """One control step of every world (launches only, unless recording a trajectory)."""
     if trajectory is not None:
       trajectory.obs.append(self.obs.numpy().copy())
@@ -296,7 +378,7 @@ class Rollout:
     with wp.ScopedDevice(self.device):
       self._reset()
 
-  def evaluate(self, *args, trajectory: "Trajectory | None" = None, **kwargs) -> RolloutResult:
+  def evaluate(self, *args, trajectory: Trajectory | None = None, **kwargs) -> RolloutResult:
     """Runs one episode in every active world (arguments as ``reset``). Inactive worlds report length 0
     and return 0. With a ``trajectory``, the steps run eagerly and are recorded into it (for replay and
     analysis: one host copy per step)."""

@@ -28,7 +28,7 @@ class Summary:
   maximum: float
 
   @staticmethod
-  def of(values) -> "Summary":
+  def of(values) -> Summary:
     v = np.asarray(values, dtype=float)
     return Summary(v.size, float(v.mean()), float(v.std(ddof=0)), float(np.median(v)), float(v.min()), float(v.max()))
 

@@ -85,18 +85,36 @@ def _log_episode(log: RunLog, trainer, ep: dict, start_ns: int) -> None:
     quat = d.xquat[1]
     w, x, y, z = quat
     torso[i, :3] = d.xpos[1]
-    torso[i, 3:] = (np.arctan2(2 * (w * x + y * z), 1 - 2 * (x * x + y * y)), np.arcsin(np.clip(2 * (w * y - z * x), -1, 1)), np.arctan2(2 * (w * z + x * y), 1 - 2 * (y * y + z * z)))
+    torso[i, 3:] = (
+      np.arctan2(2 * (w * x + y * z), 1 - 2 * (x * x + y * y)),
+      np.arcsin(np.clip(2 * (w * y - z * x), -1, 1)),
+      np.arctan2(2 * (w * z + x * y), 1 - 2 * (y * y + z * z)),
+    )
     ns = t0 + int(round(i * L.dt * 1e9))
     stamp = {"sec": ns // 1_000_000_000, "nsec": ns % 1_000_000_000}
     transforms = [
-      {"timestamp": stamp, "parent_frame_id": "world", "child_frame_id": mjm.body(b).name, "translation": dict(zip("xyz", map(float, d.xpos[b]))), "rotation": dict(zip("wxyz", map(float, d.xquat[b])))}
+      {
+        "timestamp": stamp,
+        "parent_frame_id": "world",
+        "child_frame_id": mjm.body(b).name,
+        "translation": dict(zip("xyz", map(float, d.xpos[b]))),
+        "rotation": dict(zip("wxyz", map(float, d.xquat[b]))),
+      }
       for b in range(1, mjm.nbody)
     ]
     log.write(FOXGLOVE_TOPIC, {"transforms": transforms}, log_time=ns)
-  log.write("/rollout", {
-    "behaviour": ep["behaviour"] + 1, "return": ep["return"], "length": ep["length"], "dt": L.dt,
-    "torso": encode(torso), "joints": encode(ep["qpos"][:, L.joint_qposadr]), "ctrl": encode(ep["ctrl"]),
-  })
+  log.write(
+    "/rollout",
+    {
+      "behaviour": ep["behaviour"] + 1,
+      "return": ep["return"],
+      "length": ep["length"],
+      "dt": L.dt,
+      "torso": encode(torso),
+      "joints": encode(ep["qpos"][:, L.joint_qposadr]),
+      "ctrl": encode(ep["ctrl"]),
+    },
+  )
   log.flush()
 
 
@@ -117,7 +135,18 @@ def run(cfg: Config, out_dir: str, records: dict | None = None) -> list[dict]:
     path = os.path.join(out_dir, f"seed_{rep.seed}.mcap")
     if records is None:
       logs[rep.index] = RunLog(path)
-      logs[rep.index].write("/run", {"config": to_dict(cfg), "versions": info, "replication": rep.index, "seed": rep.seed, "nparam": trainer.net.nparam, "nobs": trainer.net.nin, "terms": list(trainer.env.terms)})
+      logs[rep.index].write(
+        "/run",
+        {
+          "config": to_dict(cfg),
+          "versions": info,
+          "replication": rep.index,
+          "seed": rep.seed,
+          "nparam": trainer.net.nparam,
+          "nobs": trainer.net.nin,
+          "terms": list(trainer.env.terms),
+        },
+      )
     else:
       rec = records[rep.seed]
       checkpoint.restore(rep, rec.checkpoints[-1])
@@ -128,7 +157,10 @@ def run(cfg: Config, out_dir: str, records: dict | None = None) -> list[dict]:
     logs[rep.index].flush()
   if not cfg.quiet:
     resumed = "" if records is None else f", resumed at generation {min(r.generation for r in trainer.reps)}"
-    print(f"warpevo: {cfg.env.name} {cfg.network.type} {cfg.strategy.name} × {cfg.replications} on {info['device_name']} ({device}), {trainer.rollout.nworld} worlds → {out_dir}{resumed}", flush=True)
+    print(
+      f"warpevo: {cfg.env.name} {cfg.network.type} {cfg.strategy.name} × {cfg.replications} on {info['device_name']} ({device}), {trainer.rollout.nworld} worlds → {out_dir}{resumed}",
+      flush=True,
+    )
   while trainer.running:
     done = trainer.step()
     for rep, stats in done:
@@ -148,11 +180,15 @@ def run(cfg: Config, out_dir: str, records: dict | None = None) -> list[dict]:
   for rep in trainer.reps:
     s = rep.summary()
     bp = rep.best_post
-    logs[rep.index].write("/summary", s | {
-      "best_post_theta": None if bp.theta is None else encode(bp.theta),
-      "best_post_norm_mean": None if bp.theta is None else encode(bp.norm_mean),
-      "best_post_norm_std": None if bp.theta is None else encode(bp.norm_std),
-    })
+    logs[rep.index].write(
+      "/summary",
+      s
+      | {
+        "best_post_theta": None if bp.theta is None else encode(bp.theta),
+        "best_post_norm_mean": None if bp.theta is None else encode(bp.norm_mean),
+        "best_post_norm_std": None if bp.theta is None else encode(bp.norm_std),
+      },
+    )
     logs[rep.index].close()
     summaries.append(s)
   tmp = os.path.join(out_dir, "summary.json.tmp")
@@ -161,7 +197,10 @@ def run(cfg: Config, out_dir: str, records: dict | None = None) -> list[dict]:
   os.replace(tmp, os.path.join(out_dir, "summary.json"))
   if not cfg.quiet:
     for s in summaries:
-      print(f"seed {s['seed']}: best {s['best_fitness']}, best post-evaluation {s['best_post_fitness']}, {s['steps']} steps, {s['generations']} generations, {s['wall_time']:.1f} s", flush=True)
+      print(
+        f"seed {s['seed']}: best {s['best_fitness']}, best post-evaluation {s['best_post_fitness']}, {s['steps']} steps, {s['generations']} generations, {s['wall_time']:.1f} s",
+        flush=True,
+      )
   return summaries
 
 

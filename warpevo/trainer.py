@@ -15,14 +15,15 @@ from __future__ import annotations
 
 import dataclasses
 import time
+
 import numpy as np
 
+from . import physics
 from .config import Config
 from .envs import BEHAVIOURS, get_env
 from .es import openai
 from .es.normalizer import Normalizer
 from .network import NetworkSpec
-from . import physics
 from .rollout import REASONS, EnvLayout, Rollout, RolloutResult, Trajectory
 from .strategies import get_strategy
 
@@ -218,7 +219,9 @@ class Trainer:
       "post_fitness": post_fitness,
       "best_fitness": rep.best.fitness,
       "best_post_fitness": rep.best_post.fitness,
-      "returns_by_behaviour": [float(np.nanmean(train_returns[behaviours == i])) if np.isfinite(train_returns[behaviours == i]).any() else None for i in range(BEHAVIOURS)],
+      "returns_by_behaviour": [
+        float(np.nanmean(train_returns[behaviours == i])) if np.isfinite(train_returns[behaviours == i]).any() else None for i in range(BEHAVIOURS)
+      ],
       "term_sums": {name: float(res.term_sums[lo:mid, j].mean()) for j, name in enumerate(self.env.terms)},
       "length_mean": float(res.lengths[lo:mid].mean()),
       "reasons": {name: int(np.sum(reasons == i)) for i, name in enumerate(REASONS) if i > 0},
@@ -234,7 +237,16 @@ class Trainer:
     x = self._inputs(batches)
     t0 = time.perf_counter()
     res = self.rollout.evaluate(
-      x["params"], x["behaviour"], x["reset_seed"], x["noise_seed"], x["world_group"], x["norm_mean"], x["norm_std"], x["collect"], x["active"], self.cfg.network.action_noise
+      x["params"],
+      x["behaviour"],
+      x["reset_seed"],
+      x["noise_seed"],
+      x["world_group"],
+      x["norm_mean"],
+      x["norm_std"],
+      x["collect"],
+      x["active"],
+      self.cfg.network.action_noise,
     )
     wall = time.perf_counter() - t0
     done = []
@@ -265,7 +277,17 @@ class Trainer:
       return {}
     traj = Trajectory()
     res = self.rollout.evaluate(
-      x["params"], x["behaviour"], x["reset_seed"], x["noise_seed"], x["world_group"], x["norm_mean"], x["norm_std"], None, x["active"], self.cfg.network.action_noise, trajectory=traj
+      x["params"],
+      x["behaviour"],
+      x["reset_seed"],
+      x["noise_seed"],
+      x["world_group"],
+      x["norm_mean"],
+      x["norm_std"],
+      None,
+      x["active"],
+      self.cfg.network.action_noise,
+      trajectory=traj,
     )
     out: dict[int, list[dict]] = {}
     for (k, b), w in worlds.items():

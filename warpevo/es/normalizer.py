@@ -16,7 +16,7 @@ class Normalizer:
   var_floor: float = 0.01
 
   @staticmethod
-  def init(nobs: int, var_floor: float = 0.01) -> "Normalizer":
+  def init(nobs: int, var_floor: float = 0.01) -> Normalizer:
     return Normalizer(total=np.zeros(nobs), total_sq=np.full(nobs, 0.01), count=0.01, var_floor=var_floor)
 
   def add(self, total: np.ndarray, total_sq: np.ndarray, count: float) -> None:

@@ -26,7 +26,7 @@ class ESState:
   t: int = 0  # Adam steps taken
 
   @staticmethod
-  def init(theta: np.ndarray) -> "ESState":
+  def init(theta: np.ndarray) -> ESState:
     return ESState(theta=theta.astype(np.float64).copy(), m=np.zeros_like(theta, np.float64), v=np.zeros_like(theta, np.float64))
 
 

@@ -10,11 +10,15 @@ import json
 
 SCHEMA_VERSION = 1
 
-_ARRAY = {"type": "object", "required": ["dtype", "shape", "data"], "properties": {
-  "dtype": {"type": "string", "description": "numpy dtype string, little-endian (<f8, <f4, <i8, <i4)"},
-  "shape": {"type": "array", "items": {"type": "integer"}},
-  "data": {"type": "string", "description": "base64 of the array's little-endian bytes, C order"},
-}}
+_ARRAY = {
+  "type": "object",
+  "required": ["dtype", "shape", "data"],
+  "properties": {
+    "dtype": {"type": "string", "description": "numpy dtype string, little-endian (<f8, <f4, <i8, <i4)"},
+    "shape": {"type": "array", "items": {"type": "integer"}},
+    "data": {"type": "string", "description": "base64 of the array's little-endian bytes, C order"},
+  },
+}
 _NUMBER = {"type": ["number", "null"]}
 
 CHANNELS: dict[str, dict] = {
@@ -37,9 +41,12 @@ CHANNELS: dict[str, dict] = {
     "properties": {
       "generation": {"type": "integer", "description": "generations completed, counting this one"},
       "steps": {"type": "integer", "description": "live episode steps so far (training + post-evaluation)"},
-      "fitness_best": _NUMBER, "fitness_mean": _NUMBER, "fitness_centroid": _NUMBER,
+      "fitness_best": _NUMBER,
+      "fitness_mean": _NUMBER,
+      "fitness_centroid": _NUMBER,
       "post_fitness": {"type": ["number", "null"], "description": "post-evaluation fitness measured in this batch (of the previous generation's choice)"},
-      "best_fitness": _NUMBER, "best_post_fitness": _NUMBER,
+      "best_fitness": _NUMBER,
+      "best_post_fitness": _NUMBER,
       "returns_by_behaviour": {"type": "array", "items": _NUMBER, "description": "mean training return per behaviour"},
       "term_sums": {"type": "object", "description": "mean episode sum of each reward term (unweighted)"},
       "length_mean": _NUMBER,
@@ -52,11 +59,18 @@ CHANNELS: dict[str, dict] = {
     "name": "Checkpoint",
     "description": "Everything needed to continue: ES state, normaliser, RNG state, best records.",
     "properties": {
-      "generation": {"type": "integer"}, "steps": {"type": "integer"},
+      "generation": {"type": "integer"},
+      "steps": {"type": "integer"},
       "training": {"type": "boolean", "description": "still evolving (false once the budget is spent)"},
-      "post_evaluations": {"type": "integer"}, "wall_time": {"type": "number"},
-      "theta": _ARRAY, "adam_m": _ARRAY, "adam_v": _ARRAY, "adam_t": {"type": "integer"},
-      "norm_sum": _ARRAY, "norm_sumsq": _ARRAY, "norm_count": {"type": "number"},
+      "post_evaluations": {"type": "integer"},
+      "wall_time": {"type": "number"},
+      "theta": _ARRAY,
+      "adam_m": _ARRAY,
+      "adam_v": _ARRAY,
+      "adam_t": {"type": "integer"},
+      "norm_sum": _ARRAY,
+      "norm_sumsq": _ARRAY,
+      "norm_count": {"type": "number"},
       "rng": {"type": "object", "description": "numpy PCG64 bit generator state (its integers as strings)"},
       "pending": {"type": ["object", "null"], "description": "the individual awaiting post-evaluation: theta, generation"},
       "best": {"type": "object", "description": "best training and post-evaluation records"},
@@ -67,7 +81,8 @@ CHANNELS: dict[str, dict] = {
     "description": "At the end, per behaviour: the best policy's episode, step by step (also shown in Foxglove through /foxglove/transforms).",
     "properties": {
       "behaviour": {"type": "integer", "description": "commanded behaviour, 1 or 2"},
-      "return": _NUMBER, "length": {"type": "integer"},
+      "return": _NUMBER,
+      "length": {"type": "integer"},
       "dt": {"type": "number", "description": "seconds per control step"},
       "torso": _ARRAY | {"description": "(length, 6): x, y, z (m), roll, pitch, yaw (rad)"},
       "joints": _ARRAY | {"description": "(length, njoint): actuated joint angles (rad), in action order"},
@@ -78,9 +93,13 @@ CHANNELS: dict[str, dict] = {
     "name": "Summary",
     "description": "At the end: the replication's results.",
     "properties": {
-      "seed": {"type": "integer"}, "best_fitness": _NUMBER, "best_post_fitness": _NUMBER,
+      "seed": {"type": "integer"},
+      "best_fitness": _NUMBER,
+      "best_post_fitness": _NUMBER,
       "best_post_generation": {"type": ["integer", "null"]},
-      "steps": {"type": "integer"}, "generations": {"type": "integer"}, "wall_time": {"type": "number"},
+      "steps": {"type": "integer"},
+      "generations": {"type": "integer"},
+      "wall_time": {"type": "number"},
       "best_post_theta": {"oneOf": [_ARRAY, {"type": "null"}]},
       "best_post_norm_mean": {"oneOf": [_ARRAY, {"type": "null"}]},
       "best_post_norm_std": {"oneOf": [_ARRAY, {"type": "null"}]},
@@ -95,7 +114,15 @@ def schema_name(topic: str) -> str:
 
 def schema_bytes(topic: str) -> bytes:
   c = CHANNELS[topic]
-  return json.dumps({"$schema": "https://json-schema.org/draft/2020-12/schema", "title": schema_name(topic), "description": c["description"], "type": "object", "properties": c["properties"]}).encode()
+  return json.dumps(
+    {
+      "$schema": "https://json-schema.org/draft/2020-12/schema",
+      "title": schema_name(topic),
+      "description": c["description"],
+      "type": "object",
+      "properties": c["properties"],
+    }
+  ).encode()
 
 
 # Foxglove's own schema, so its 3D panel shows the best policy's episodes: one message per control step with
@@ -108,5 +135,8 @@ _TIME = {"type": "object", "properties": {"sec": {"type": "integer"}, "nsec": {"
 
 
 def foxglove_bytes() -> bytes:
-  transform = {"type": "object", "properties": {"timestamp": _TIME, "parent_frame_id": {"type": "string"}, "child_frame_id": {"type": "string"}, "translation": _VEC, "rotation": _QUAT}}
+  transform = {
+    "type": "object",
+    "properties": {"timestamp": _TIME, "parent_frame_id": {"type": "string"}, "child_frame_id": {"type": "string"}, "translation": _VEC, "rotation": _QUAT},
+  }
   return json.dumps({"title": FOXGLOVE_TRANSFORMS, "type": "object", "properties": {"transforms": {"type": "array", "items": transform}}}).encode()
