@@ -1,6 +1,6 @@
 """Batched episodes: nworld policies, each in its own MJWarp world, evaluated for up to max_steps.
 
-One control step is ``accumulate_obs → policy_forward → substeps × mjw.step → observe → reward →
+One control step is ``accumulate_obs → policy (4 launches) → substeps × mjw.step → observe → reward →
 terminate → feet_contact``: Warp launches only, no host sync. On CUDA ``check_every`` control steps are
 captured once as a graph and replayed; between replays the host reads one integer (how many worlds are
 done) and stops once all are. On the CPU the same launches run eagerly.
@@ -145,6 +145,7 @@ class Rollout:
       self.params = wp.zeros((net.nparam, n), dtype=f32)  # a column per world: coalesced reads
       self.obs = wp.zeros((n, L.nobs), dtype=f32)
       self.x = wp.zeros((L.nobs, n), dtype=f32)
+      self.pre = wp.zeros((net.nhidden, n), dtype=f32)
       self.hidden = wp.zeros((net.nhidden, n), dtype=f32)
       self.norm_mean = wp.zeros((ngroup, L.nobs), dtype=f32)
       self.norm_std = wp.ones((ngroup, L.nobs), dtype=f32)
@@ -236,28 +237,12 @@ class Rollout:
     )
 
   def _act(self) -> None:
-    n, net = self.nworld, self.net
-    self._launch(obs_stats.accumulate_obs, n, [self.obs, self.collect, self.done, self.obs_sum, self.obs_sumsq, self.obs_count])
-    self._launch(
-      policy.policy_forward,
-      n,
-      [
-        net.nhidden,
-        net.ngated,
-        self.noise_std,
-        self.params,
-        self.obs,
-        self.norm_mean,
-        self.norm_std,
-        self.world_group,
-        self.noise_seed,
-        self.lengths,
-        self.done,
-        self.x,
-        self.hidden,
-        self.d.ctrl,
-      ],
-    )
+    n, net, L, done = self.nworld, self.net, self.layout, self.done
+    self._launch(obs_stats.accumulate_obs, n, [self.obs, self.collect, done, self.obs_sum, self.obs_sumsq, self.obs_count])
+    self._launch(policy.normalize_inputs, (n, L.nobs), [self.obs, self.norm_mean, self.norm_std, self.world_group, done, self.x])
+    self._launch(policy.hidden_preactivation, (n, net.nhidden), [self.params, self.x, done, self.pre])
+    self._launch(policy.hidden_activation, (n, net.nhidden), [net.ngated, self.pre, done, self.hidden])
+    self._launch(policy.output_layer, (n, L.nact), [net.nin, self.noise_std, self.params, self.hidden, self.noise_seed, self.lengths, done, self.d.ctrl])
 
   def _after_physics(self, trajectory: Trajectory | None = None) -> None:
     L, env, n = self.layout, self.env, self.nworld
