@@ -5,7 +5,7 @@ import numpy as np
 import pytest
 from conftest import make_rollout, random_params
 
-from warpevo.config import Config, EnvConfig, PhysicsConfig, StrategyConfig
+from warpevo.config import Config, EnvConfig, StrategyConfig
 from warpevo.trainer import Trainer
 
 pytestmark = pytest.mark.gpu
@@ -30,21 +30,19 @@ def test_cuda_graph_matches_eager_launches(env):
   assert not a.failed.any()
 
 
-@pytest.mark.parametrize("deterministic", [False, True])
-def test_cuda_graph_replays_and_stops_early(deterministic):
-  """Repeats agree to ~0.2% (MJWarp's atomics reorder contacts) and exactly in deterministic mode."""
+def test_cuda_graph_replays_and_stops_early():
+  """Repeats of the same episodes on the GPU are not bit-identical (MJWarp orders contacts and sums with
+  atomics; its DeterminismType.ALL did not change that in mujoco-warp 4.0.0, run 2 in BENCHMARKS.md):
+  returns agree to 0.5% (measured on an H100: up to 0.4% and 0.11 absolute over 256 falling Hoppers)."""
   n = 256
-  r = make_rollout("hopper", n, max_steps=500, device="cuda:0", physics=PhysicsConfig(deterministic=deterministic))
+  r = make_rollout("hopper", n, max_steps=500, device="cuda:0")
   params = np.zeros((n, r.net.nparam))  # every Hopper falls within ~60 steps
   seeds = np.arange(n)
   a = r.evaluate(params, seeds % 2, seeds, seeds, action_noise=0.01)
   b = r.evaluate(params, seeds % 2, seeds, seeds, action_noise=0.01)
   assert a.lengths.max() < 200 and np.all(a.reasons == 1)
-  if deterministic:
-    np.testing.assert_array_equal(a.returns, b.returns)
-    np.testing.assert_array_equal(a.lengths, b.lengths)
-  else:
-    np.testing.assert_allclose(a.returns, b.returns, rtol=5e-3, atol=0.5)
+  np.testing.assert_array_equal(a.lengths, b.lengths)
+  np.testing.assert_allclose(a.returns, b.returns, rtol=5e-3, atol=0.5)
 
 
 def test_training_on_cuda():

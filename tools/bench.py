@@ -61,10 +61,10 @@ def _timed_graph(fn, device: str, steps: int, repeats: int) -> float:
   return best / steps
 
 
-def throughput(env_name: str, nworld: int, device: str, steps: int, repeats: int, deterministic: bool) -> None:
-  case = f"throughput{'_deterministic' if deterministic else ''}.{env_name}.n{nworld}"
+def throughput(env_name: str, nworld: int, device: str, steps: int, repeats: int) -> None:
+  case = f"throughput.{env_name}.n{nworld}"
   env = dataclasses.replace(get_env(env_name), z_fall=-1e9, pitch_limit=1e9)
-  pcfg = PhysicsConfig(deterministic=deterministic)
+  pcfg = PhysicsConfig()
   ecfg = EnvConfig(name=env_name, max_steps=10**9)
   mjm = physics.load_model(env, pcfg)
   L = EnvLayout.read(env, mjm, pcfg.substeps)
@@ -129,14 +129,13 @@ def main() -> None:
   p.add_argument("--steps", type=int, default=50, help="control steps per timed graph")
   p.add_argument("--repeats", type=int, default=3)
   p.add_argument("--device", default="auto")
-  p.add_argument("--deterministic", action="store_true", help="MJWarp's deterministic mode (physics.deterministic)")
   a = p.parse_args()
   device = resolve(a.device)
   print(f"# device {device} {wp.get_device(device).name}", flush=True)
   if "throughput" in a.case:
     for env in a.env:
       for n in a.nworld:
-        throughput(env, n, device, a.steps, a.repeats, a.deterministic)
+        throughput(env, n, device, a.steps, a.repeats)
   if "study" in a.case:
     for R in a.replications:
       study(R, device, a.generations, a.env[0])

@@ -43,9 +43,6 @@ class PhysicsConfig:
   """Physics substep in seconds (pybullet's)."""
   substeps: int = 4
   """Physics substeps per control step (control dt = substeps · timestep = 0.0165 s)."""
-  deterministic: bool = False
-  """MJWarp's deterministic mode (stable contact and constraint order, invariant atomics): bit-identical
-  repeats on the GPU, at a cost (BENCHMARKS.md). Off, repeats on the GPU differ by ~0.1% in return."""
 
 
 @dataclass

@@ -139,7 +139,6 @@ class Rollout:
     with wp.ScopedDevice(device):
       self.m = mjw.put_model(self.mjm)
       self.m.opt.warn_overflow = 0  # overflows are read per world from d.overflow, not printed
-      self.m.opt.deterministic = int(mjw.DeterminismType.ALL if physics_cfg.deterministic else mjw.DeterminismType.NONE)
       self.d = mjw.make_data(self.mjm, nworld=n, nconmax=self.nconmax, njmax=njmax)
       f32, i32, f64 = wp.float32, wp.int32, wp.float64
       self.params = wp.zeros((net.nparam, n), dtype=f32)  # a column per world: coalesced reads
