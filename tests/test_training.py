@@ -90,3 +90,27 @@ def test_hopper_learns_to_move_forward(sign, monkeypatch):
     means += [s["fitness_mean"] for _, s in t.step()]
   improved = np.mean(means[-3:]) - np.mean(means[:3]) > 10.0
   assert improved == (sign > 0), means
+
+
+def test_nonfinite_candidates_rank_last_and_are_counted(monkeypatch):
+  """NaN parameters in one candidate per generation: the run completes, each generation counts exactly that
+  episode as failed (non-finite), the candidate ranks last, and the progress line shows it."""
+  from warpevo import train
+
+  ask = openai.ask
+
+  def poisoned(state, rng, cfg):
+    eps, cand = ask(state, rng, cfg)
+    cand[3] = np.nan
+    return eps, cand
+
+  monkeypatch.setattr(openai, "ask", poisoned)
+  cfg = small()
+  cfg.quiet = False
+  seen = []
+  t = Trainer(cfg, "cpu")
+  while t.running:
+    seen += [s for _, s in t.step()]
+  assert [s["failed"] for s in seen] == [1, 1, 1] and [s["reasons"]["nonfinite"] for s in seen] == [1, 1, 1]
+  assert all(np.isfinite(s["fitness_best"]) for s in seen) and np.isfinite(t.reps[0].best_post.fitness)
+  assert "failed episodes 1 (nonfinite 1, overflow 0)" in train._progress([(t.reps[0], seen[-1])], cfg, 0.0)

@@ -36,7 +36,11 @@ CASES: list[tuple[str, list[str], str]] = [
   ("warpevo-train", ["hydra.run.dir=/proc/warpevo"], "hydra.run.dir='/proc/warpevo' cannot be created: /proc is not writable (No such file or directory)"),
   ("warpevo-train", ["resume=/nonexistent"], "resume='/nonexistent': no such directory"),
   ("warpevo-train", ["resume={dir}"], "resume='{dir}': no seed_*.mcap run logs there"),
-  ("warpevo-train", ["resume={dir}/finished"], "resume='{dir}/finished': the run already finished (summary.json is there)"),
+  (
+    "warpevo-train",
+    ["resume={dir}/finished"],
+    "resume='{dir}/finished': the run already finished (summary.json is there); raise max_generations or budget_steps to extend it",
+  ),
   ("warpevo-train", ["resume={dir}/corrupt"], "resume='{dir}/corrupt': seed_1.mcap is not a readable warpevo log (not an MCAP file: bad magic bytes)"),
   ("warpevo-inspect", ["{dir}/missing.mcap"], "cannot read '{dir}/missing.mcap': No such file or directory"),
   ("warpevo-inspect", ["{dir}/junk.mcap"], "'{dir}/junk.mcap' is not a warpevo run log (not an MCAP file: bad magic bytes)"),

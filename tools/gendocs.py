@@ -24,11 +24,17 @@ DOCS = Path(__file__).resolve().parents[1] / "docs"
 
 def field_docs(cls) -> dict[str, str]:
   """The string literal right under each annotated field of a dataclass."""
-  tree = ast.parse(inspect.getsource(cls))
-  body = tree.body[0].body
+  node = ast.parse(inspect.getsource(cls)).body[0]
+  assert isinstance(node, ast.ClassDef)
   out = {}
-  for a, b in zip(body, body[1:]):
-    if isinstance(a, ast.AnnAssign) and isinstance(b, ast.Expr) and isinstance(b.value, ast.Constant) and isinstance(b.value.value, str):
+  for a, b in zip(node.body, node.body[1:]):
+    if (
+      isinstance(a, ast.AnnAssign)
+      and isinstance(a.target, ast.Name)
+      and isinstance(b, ast.Expr)
+      and isinstance(b.value, ast.Constant)
+      and isinstance(b.value.value, str)
+    ):
       out[a.target.id] = " ".join(b.value.value.split())
   return out
 
@@ -58,7 +64,7 @@ def config_md() -> str:
       if dataclasses.is_dataclass(t):
         nested.append((t, prefix + f.name + "."))
         continue
-      default = f.default if f.default is not dataclasses.MISSING else f.default_factory()
+      default = f.default if f.default_factory is dataclasses.MISSING else f.default_factory()
       lines.append(f"| `{prefix}{f.name}` | {_type(t)} | `{default}` | {docs.get(f.name, '')} |")
     lines.append("")
     for t, p in nested:

@@ -87,7 +87,7 @@ def figures(groups: dict, out: Path) -> list[str]:
   plt.close(fig)
   names.append("curves.png")
   fig, ax = plt.subplots(figsize=(max(4, 1.6 * len(groups)), 4))
-  ax.boxplot([[final_fitness(r) for r in recs] for recs in groups.values()])
+  ax.boxplot([np.array([final_fitness(r) for r in recs], dtype=float) for recs in groups.values()])
   ax.set_xticks(range(1, len(groups) + 1), ["\n".join(k) for k in groups], fontsize=8)
   ax.set_ylabel("best post-evaluation fitness")
   fig.tight_layout()

@@ -7,20 +7,11 @@ from __future__ import annotations
 
 import time
 
-import numpy as np
-
 from .es.openai import ESState
 from .log.arrays import decode, encode
 from .trainer import Pending, Record, Replication
 
 _RNG_INTS = ("state", "inc", "has_uint32", "uinteger")
-
-
-def _record(r: Record) -> dict:
-  out = {"fitness": r.fitness if np.isfinite(r.fitness) else None, "generation": r.generation}
-  if r.theta is not None:
-    out |= {"theta": encode(r.theta), "norm_mean": encode(r.norm_mean), "norm_std": encode(r.norm_std)}
-  return out
 
 
 def _unrecord(d: dict, nparam: int, nobs: int) -> Record:
@@ -47,7 +38,7 @@ def to_message(rep: Replication) -> dict:
     "norm_count": rep.norm.count,
     "rng": {k: str(v) if k in _RNG_INTS else v for k, v in rng.items()},  # 128-bit ints: strings in JSON
     "pending": None if rep.pending is None else {"theta": encode(rep.pending.theta), "generation": rep.pending.generation},
-    "best": {"best": _record(rep.best), "best_post": _record(rep.best_post)},
+    "best": {"best": rep.best.encoded(), "best_post": rep.best_post.encoded()},
   }
 
 

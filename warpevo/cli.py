@@ -33,11 +33,12 @@ def _schema_keys(cls, prefix: str = "") -> set[str]:
 def _first_line(e: BaseException) -> str:
   """One line from an exception and its cause (Hydra wraps OmegaConf's type errors)."""
   parts = []
-  while e is not None:
-    lines = [ln.strip() for ln in str(e).splitlines() if ln.strip()]
+  cur: BaseException | None = e
+  while cur is not None:
+    lines = [ln.strip() for ln in str(cur).splitlines() if ln.strip()]
     if lines:
       parts.append(lines[0])
-    e = e.__cause__
+    cur = cur.__cause__
   return ": ".join(parts) or "invalid override"
 
 
@@ -60,9 +61,8 @@ def check_overrides(args: list[str]) -> None:
   from hydra import compose, initialize_config_dir
   from hydra.core.global_hydra import GlobalHydra
   from hydra.core.override_parser.overrides_parser import OverridesParser
-  from omegaconf import OmegaConf
 
-  from .config import Config, register, validate
+  from .config import Config, register, to_config, validate
   from .device import resolve
 
   try:
@@ -88,7 +88,7 @@ def check_overrides(args: list[str]) -> None:
         parent = parent.rpartition(".")[0]
       near = sorted(k for k in keys | set(GROUPS) if k.rpartition(".")[0] == parent)
       raise UsageError(f"unknown key {key!r}; valid keys{' under ' + parent if parent else ''}: {', '.join(near)}")
-    cases.append((o.input_line, values))
+    cases.append((o.input_line or f"{key}={','.join(values)}", values))
   fixed = [line for line, values in cases if len(values) == 1]
   register()
   GlobalHydra.instance().clear()
@@ -97,13 +97,13 @@ def check_overrides(args: list[str]) -> None:
       key = line.split("=", 1)[0].lstrip("+~")
       for v in values:
         try:
-          cfg = OmegaConf.to_object(compose("config", [f for f in fixed if f != line] + [f"{key}={v}"]))
+          cfg = to_config(compose("config", [f for f in fixed if f != line] + [f"{key}={v}"]))
           validate(cfg)
           resolve(cfg.device)
           if cfg.resume:
             from . import resume
 
-            resume.resolve(resume.load(cfg.resume), [o.input_line for o in overrides], cfg.resume_force)
+            resume.resolve(resume.load(cfg.resume), [o.input_line or "" for o in overrides], cfg.resume_force)
         except Exception as e:
           raise UsageError(_first_line(e)) from None
   GlobalHydra.instance().clear()

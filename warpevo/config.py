@@ -191,8 +191,18 @@ def to_dict(cfg: Config) -> dict:
   return dataclasses.asdict(cfg)
 
 
+def to_config(node) -> Config:
+  """The typed Config of a composed or merged OmegaConf node."""
+  from omegaconf import OmegaConf
+
+  cfg = OmegaConf.to_object(node)
+  if not isinstance(cfg, Config):
+    raise TypeError(f"expected a Config node, got {type(cfg).__name__}")
+  return cfg
+
+
 def from_dict(data: dict) -> Config:
   """The typed config back from ``to_dict``'s output (as logged in a run's /run message)."""
   from omegaconf import OmegaConf
 
-  return OmegaConf.to_object(OmegaConf.merge(OmegaConf.structured(Config), data))
+  return to_config(OmegaConf.merge(OmegaConf.structured(Config), data))

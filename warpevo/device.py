@@ -7,7 +7,6 @@ import re
 import warp as wp
 
 # warpevo reports what it does itself; Warp's per-module load lines would drown it.
-wp.config.quiet = True
 wp.config.log_level = wp.LOG_WARNING
 
 

@@ -2,18 +2,20 @@
 
 The resumed run takes the config logged by the run itself; overrides on the resume command line may change
 only what cannot change results so far (``RESUMABLE``: output, device, check cadence, and the budget or
-generation limit, to extend or end a run). Any other change is refused, unless ``resume_force=true``.
+generation limit, to extend or end a run — also a finished one). Any other change is refused, unless
+``resume_force=true``.
 Each replication restarts from its own last checkpoint; its log is rewritten up to that generation and
 continued (see warpevo.log.writer.continue_log).
 """
 
 from __future__ import annotations
 
+import dataclasses
 from pathlib import Path
 
 from omegaconf import OmegaConf
 
-from .config import Config
+from .config import Config, to_config
 from .log.reader import RunRecord, read
 
 RESUMABLE = {"quiet", "device", "checkpoint_every", "rollout.check_every", "rollout.graph", "budget_steps", "max_generations", "resume", "resume_force"}
@@ -21,7 +23,7 @@ GROUPS = ("env", "network", "strategy", "es", "experiment")
 
 
 def _flat(d: dict, prefix: str = "") -> dict:
-  out = {}
+  out: dict = {}
   for k, v in d.items():
     if isinstance(v, dict):
       out |= _flat(v, prefix + k + ".")
@@ -30,13 +32,15 @@ def _flat(d: dict, prefix: str = "") -> dict:
   return out
 
 
+def finished(run_dir: str) -> bool:
+  return (Path(run_dir) / "summary.json").exists()
+
+
 def load(run_dir: str) -> dict[int, RunRecord]:
   """The run's logs by seed; ValueError (one line) when there is nothing to resume."""
   d = Path(run_dir)
   if not d.is_dir():
     raise ValueError(f"resume={run_dir!r}: no such directory")
-  if (d / "summary.json").exists():
-    raise ValueError(f"resume={run_dir!r}: the run already finished (summary.json is there)")
   paths = sorted(d.glob("seed_*.mcap"))
   if not paths:
     raise ValueError(f"resume={run_dir!r}: no seed_*.mcap run logs there")
@@ -65,9 +69,11 @@ def resolve(records: dict[int, RunRecord], overrides: list[str], force: bool) ->
     if not key.startswith("hydra."):
       dotlist.append(o.lstrip("+"))
   merged = OmegaConf.merge(OmegaConf.structured(Config), logged, OmegaConf.from_dotlist(dotlist))
-  cfg: Config = OmegaConf.to_object(merged)
-  new, old = _flat(OmegaConf.to_container(merged)), _flat(logged)
+  cfg = to_config(merged)
+  new, old = _flat(dataclasses.asdict(cfg)), _flat(logged)
   changed = [k for k in new if k not in RESUMABLE and new[k] != old.get(k)]
+  if cfg.resume and finished(cfg.resume) and not any(new[k] != old.get(k) for k in ("budget_steps", "max_generations")):
+    raise ValueError(f"resume={cfg.resume!r}: the run already finished (summary.json is there); raise max_generations or budget_steps to extend it")
   if changed and not force:
     k = changed[0]
     raise ValueError(

@@ -97,7 +97,7 @@ class EnvLayout:
       nact=mjm.nu,
       nfeet=len(env.feet),
       dt=substeps * float(mjm.opt.timestep),
-      root_offset=root_offset,
+      root_offset=(root_offset[0], root_offset[1], root_offset[2]),
       z_initial=float(mjm.body_pos[torso][2]) if env.root_kind == 0 else float(mjm.qpos0[2]),
       joint_qposadr=mjm.jnt_qposadr[joints].astype(np.int32),
       joint_dofadr=mjm.jnt_dofadr[joints].astype(np.int32),
@@ -165,14 +165,14 @@ class Rollout:
       self.obs_sum = wp.zeros((n, L.nobs), dtype=f64)
       self.obs_sumsq = wp.zeros((n, L.nobs), dtype=f64)
       self.obs_count = wp.zeros(n, dtype=i32)
-      self.weights_wp = wp.array(self.weights.astype(np.float32), dtype=f32)
-      self.qpos0 = wp.array(self.mjm.qpos0.astype(np.float32), dtype=f32)
-      self.park_qpos = wp.array(L.park_qpos, dtype=f32)
-      self.joint_qposadr = wp.array(L.joint_qposadr, dtype=i32)
-      self.joint_dofadr = wp.array(L.joint_dofadr, dtype=i32)
-      self.joint_lower = wp.array(L.joint_lower, dtype=f32)
-      self.joint_upper = wp.array(L.joint_upper, dtype=f32)
-      self.geom_foot = wp.array(L.geom_foot, dtype=i32)
+      self.weights_wp: wp.array = wp.array(self.weights.astype(np.float32), dtype=f32)
+      self.qpos0: wp.array = wp.array(self.mjm.qpos0.astype(np.float32), dtype=f32)
+      self.park_qpos: wp.array = wp.array(L.park_qpos, dtype=f32)
+      self.joint_qposadr: wp.array = wp.array(L.joint_qposadr, dtype=i32)
+      self.joint_dofadr: wp.array = wp.array(L.joint_dofadr, dtype=i32)
+      self.joint_lower: wp.array = wp.array(L.joint_lower, dtype=f32)
+      self.joint_upper: wp.array = wp.array(L.joint_upper, dtype=f32)
+      self.geom_foot: wp.array = wp.array(L.geom_foot, dtype=i32)
     self.chunk = min(self.rollout_cfg.check_every, env_cfg.max_steps)
     self.use_graph = self.rollout_cfg.graph and wp.get_device(device).is_cuda
     self._graph = None
@@ -324,6 +324,7 @@ class Rollout:
         with wp.ScopedCapture() as capture:
           self._chunk()
       self._graph = capture.graph
+    assert self._graph is not None
     wp.capture_launch(self._graph)
 
   # -- the public call ----------------------------------------------------------------------------

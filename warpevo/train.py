@@ -16,11 +16,11 @@ import hydra
 import numpy as np
 from hydra.core.hydra_config import HydraConfig
 from hydra.types import RunMode
-from omegaconf import DictConfig, OmegaConf
+from omegaconf import DictConfig
 
 from . import checkpoint
 from .cli import CONF_DIR, UsageError, check_overrides
-from .config import Config, register, to_dict, validate
+from .config import Config, register, to_config, to_dict, validate
 from .log.arrays import encode
 from .log.writer import RunLog, continue_log
 
@@ -57,7 +57,13 @@ def _progress(gen_stats: list, cfg: Config, started: float) -> str:
   elapsed = time.perf_counter() - started
   eta = elapsed * (1 - frac) / frac if 0 < frac < 1 else 0.0
   post_s = f"{np.nanmean(post):9.2f}" if np.isfinite(post).any() else f"{'-':>9}"
-  return f"gen {gen:5d} | steps {_si(steps.mean())}/{_si(cfg.budget_steps)} | best {np.nanmean(best):9.2f} | best post {post_s} | {gen_stats[0][1]['wall']['rollout']:6.3f} s/gen | ETA {eta:6.0f} s"
+  failed = sum(s["failed"] for _, s in gen_stats)
+  bad = (
+    f" | failed episodes {failed} (nonfinite {sum(s['reasons']['nonfinite'] for _, s in gen_stats)}, overflow {sum(s['reasons']['overflow'] for _, s in gen_stats)})"
+    if failed
+    else ""
+  )
+  return f"gen {gen:5d} | steps {_si(steps.mean())}/{_si(cfg.budget_steps)} | best {np.nanmean(best):9.2f} | best post {post_s} | {gen_stats[0][1]['wall']['rollout']:6.3f} s/gen | ETA {eta:6.0f} s{bad}"
 
 
 def _si(x: float) -> str:
@@ -127,6 +133,8 @@ def run(cfg: Config, out_dir: str, records: dict | None = None) -> list[dict]:
   validate(cfg)
   device = resolve(cfg.device)
   os.makedirs(out_dir, exist_ok=True)
+  if records is not None and os.path.exists(os.path.join(out_dir, "summary.json")):
+    os.remove(os.path.join(out_dir, "summary.json"))  # an extended run: its old summary no longer holds
   started = time.perf_counter()
   trainer = Trainer(cfg, device)
   info = versions(device)
@@ -179,16 +187,8 @@ def run(cfg: Config, out_dir: str, records: dict | None = None) -> list[dict]:
   summaries = []
   for rep in trainer.reps:
     s = rep.summary()
-    bp = rep.best_post
-    logs[rep.index].write(
-      "/summary",
-      s
-      | {
-        "best_post_theta": None if bp.theta is None else encode(bp.theta),
-        "best_post_norm_mean": None if bp.theta is None else encode(bp.norm_mean),
-        "best_post_norm_std": None if bp.theta is None else encode(bp.norm_std),
-      },
-    )
+    bp = rep.best_post.encoded()
+    logs[rep.index].write("/summary", s | {f"best_post_{k}": bp.get(k) for k in ("theta", "norm_mean", "norm_std")})
     logs[rep.index].close()
     summaries.append(s)
   tmp = os.path.join(out_dir, "summary.json.tmp")
@@ -210,7 +210,7 @@ FAILED_JOBS: list[str] = []  # multirun jobs that failed, reported after the swe
 
 @hydra.main(config_path=CONF_DIR, config_name="config", version_base="1.3")
 def _app(dcfg: DictConfig) -> None:
-  cfg: Config = OmegaConf.to_object(dcfg)
+  cfg = to_config(dcfg)
   hc = HydraConfig.get()
   try:
     if cfg.resume:

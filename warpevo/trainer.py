@@ -23,6 +23,7 @@ from .config import Config
 from .envs import BEHAVIOURS, get_env
 from .es import openai
 from .es.normalizer import Normalizer
+from .log.arrays import encode
 from .network import NetworkSpec
 from .rollout import REASONS, EnvLayout, Rollout, RolloutResult, Trajectory
 from .strategies import get_strategy
@@ -52,6 +53,13 @@ class Record:
     if np.isfinite(fitness) and fitness > self.fitness:
       self.fitness, self.generation = float(fitness), generation
       self.theta, self.norm_mean, self.norm_std = theta.copy(), norm_mean.copy(), norm_std.copy()
+
+  def encoded(self) -> dict:
+    """For the log: fitness (None until one is offered), generation and, once set, the policy's arrays."""
+    out: dict = {"fitness": self.fitness if np.isfinite(self.fitness) else None, "generation": self.generation}
+    if self.theta is not None and self.norm_mean is not None and self.norm_std is not None:
+      out |= {"theta": encode(self.theta), "norm_mean": encode(self.norm_mean), "norm_std": encode(self.norm_std)}
+    return out
 
 
 @dataclasses.dataclass
@@ -102,12 +110,19 @@ class Replication:
 
 
 @dataclasses.dataclass
+class Proposal:
+  """A generation's training episodes: the perturbations, the individuals and their behaviours."""
+
+  eps: np.ndarray  # (pairs, nparam)
+  behaviours: np.ndarray  # (individuals, episodes)
+  individuals: np.ndarray  # (individuals, nparam): the interleaved candidates, then the centroid
+
+
+@dataclasses.dataclass
 class Batch:
   """What one replication puts into its slot of the batch this generation."""
 
-  eps: np.ndarray | None  # (pairs, nparam) when training
-  behaviours: np.ndarray | None  # (individuals, episodes) when training
-  individuals: np.ndarray | None  # (individuals, nparam) when training
+  proposal: Proposal | None  # None once the replication stopped training
   norm_mean: np.ndarray
   norm_std: np.ndarray
   post: Pending | None
@@ -133,15 +148,15 @@ class Trainer:
   def _prepare(self, rep: Replication) -> Batch:
     mean, std = rep.norm.mean, rep.norm.std
     if not rep.training:
-      return Batch(None, None, None, mean, std, rep.pending)
+      return Batch(None, mean, std, rep.pending)
     eps, candidates = openai.ask(rep.es, rep.rng, self.cfg.es)
     behaviours = self.strategy.assign(rep.rng, self.cfg.es.pairs)
     individuals = np.vstack([candidates, rep.es.theta[None]])
-    return Batch(eps, behaviours, individuals, mean, std, rep.pending)
+    return Batch(Proposal(eps, behaviours, individuals), mean, std, rep.pending)
 
   def _inputs(self, batches: list[Batch]) -> dict[str, np.ndarray]:
     n, W, E = self.R * self.slot, self.slot, self.strategy.episodes
-    x = {
+    x: dict[str, np.ndarray] = {
       "params": np.zeros((n, self.net.nparam)),
       "behaviour": np.zeros(n, np.int32),
       "reset_seed": np.zeros(n, np.int64),
@@ -154,9 +169,9 @@ class Trainer:
     }
     for k, (rep, b) in enumerate(zip(self.reps, batches)):
       lo, mid, hi = k * W, k * W + self.ntrain, (k + 1) * W
-      if b.individuals is not None:
-        x["params"][lo:mid] = np.repeat(b.individuals, E, axis=0)
-        x["behaviour"][lo:mid] = b.behaviours.ravel()
+      if b.proposal is not None:
+        x["params"][lo:mid] = np.repeat(b.proposal.individuals, E, axis=0)
+        x["behaviour"][lo:mid] = b.proposal.behaviours.ravel()
         x["reset_seed"][lo:mid] = rep.rng.integers(_SEED_MAX, size=self.ntrain)
         x["noise_seed"][lo:mid] = rep.rng.integers(_SEED_MAX, size=self.ntrain)
         if self.cfg.es.normalizer_all:
@@ -184,7 +199,8 @@ class Trainer:
       rep.best_post.offer(post_fitness, b.post.theta, b.norm_mean, b.norm_std, b.post.generation)
       rep.pending = None
       rep.post_evaluations += 1
-    if b.individuals is None:
+    p = b.proposal
+    if p is None:
       rep.wall_time = time.perf_counter() - rep.started
       return None
     E = self.strategy.episodes
@@ -192,7 +208,7 @@ class Trainer:
     fitness = self.strategy.fitness(ep_returns)
     cand = fitness[:-1]
     centroid_f = fitness[-1]
-    rep.es = openai.tell(rep.es, b.eps, cand, self.cfg.es)
+    rep.es = openai.tell(rep.es, p.eps, cand, self.cfg.es)
     collected = x["collect"][lo:mid].astype(bool)
     rep.norm.add(res.obs_sum[lo:mid][collected].sum(0), res.obs_sumsq[lo:mid][collected].sum(0), res.obs_count[lo:mid][collected].sum())
     rep.generation += 1
@@ -200,13 +216,13 @@ class Trainer:
     best_f = cand[best_i]
     # The post-evaluation candidate: the better of the centroid and the best sample (NaN loses).
     use_centroid = np.isfinite(centroid_f) and not (best_f > centroid_f)
-    chosen = b.individuals[-1] if use_centroid else b.individuals[best_i]
+    chosen = p.individuals[-1] if use_centroid else p.individuals[best_i]
     chosen_f = centroid_f if use_centroid else best_f
     rep.best.offer(chosen_f, chosen, b.norm_mean, b.norm_std, rep.generation)
     rep.pending = Pending(chosen.copy(), rep.generation)
     if rep.out_of_budget():
       rep.training = False
-    behaviours = b.behaviours.ravel()
+    behaviours = p.behaviours.ravel()
     train_returns = returns[lo:mid]
     reasons = res.reasons[lo:mid]
     rep.wall_time = time.perf_counter() - rep.started
@@ -233,7 +249,7 @@ class Trainer:
   def step(self) -> list[tuple[Replication, dict]]:
     """One batch: every active replication's generation (and/or pending post-evaluation); returns the
     statistics of each replication that completed a generation in it."""
-    batches = [self._prepare(r) if r.active else Batch(None, None, None, r.norm.mean, r.norm.std, None) for r in self.reps]
+    batches = [self._prepare(r) if r.active else Batch(None, r.norm.mean, r.norm.std, None) for r in self.reps]
     x = self._inputs(batches)
     t0 = time.perf_counter()
     res = self.rollout.evaluate(
@@ -251,7 +267,7 @@ class Trainer:
     wall = time.perf_counter() - t0
     done = []
     for rep, b in zip(self.reps, batches):
-      if b.individuals is None and b.post is None:
+      if b.proposal is None and b.post is None:
         continue
       stats = self._consume(rep, b, res, x, wall)
       if stats is not None:
@@ -262,7 +278,7 @@ class Trainer:
     """Per replication with a post-evaluated policy: one recorded episode per behaviour of its best
     post-evaluation policy, on that post-evaluation's first initial conditions (one eager batch)."""
     W = self.slot
-    x = self._inputs([Batch(None, None, None, r.norm.mean, r.norm.std, None) for r in self.reps])
+    x = self._inputs([Batch(None, r.norm.mean, r.norm.std, None) for r in self.reps])
     worlds = {}
     for rep in self.reps:
       if rep.best_post.theta is None:
