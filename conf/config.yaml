@@ -17,3 +17,6 @@ hydra:
     subdir: ${hydra.job.num}
   job:
     chdir: false
+  callbacks:
+    failures:
+      _target_: warpevo.train.FailureReport

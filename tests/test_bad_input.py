@@ -75,4 +75,4 @@ def test_multirun_keeps_other_jobs_when_one_fails(tmp_path):
   assert p.returncode == 1
   assert (tmp_path / "0" / "summary.json").exists() and not (tmp_path / "1" / "summary.json").exists()
   assert "leaves no gated unit" in (tmp_path / "1" / "error.txt").read_text()
-  assert "1 job(s) failed" in p.stderr and "job 1 (" in p.stderr
+  assert "1 job(s) failed" in p.stderr and f"job 1 ({tmp_path / '1'}): ValueError" in p.stderr

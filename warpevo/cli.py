@@ -75,7 +75,7 @@ def check_overrides(args: list[str]) -> None:
     key = o.key_or_group
     if key in ("hydra.run.dir", "hydra.sweep.dir") and not o.is_sweep_override():
       _check_writable(key, o.get_value_element_as_str())
-    if key == "hydra" or key.startswith("hydra."):
+    if key == "hydra" or key.startswith(("hydra.", "hydra/")):  # Hydra's own settings and groups (launchers)
       continue
     values = list(o.sweep_string_iterator()) if o.is_sweep_override() else [o.get_value_element_as_str()]
     if key in GROUPS:

@@ -116,7 +116,7 @@ class Config:
   replications: int = 1
   """Independent ES runs evaluated side by side in one MJWarp batch."""
   device: str = "auto"
-  """auto (CUDA when present), cpu or cuda:N."""
+  """auto (CUDA when present), cpu, cuda:N, or per_job (GPU job number mod GPU count: parallel sweeps)."""
   budget_steps: int = 50_000_000
   """Stop at the first generation boundary past this many live episode steps (per replication)."""
   max_generations: int | None = None
@@ -129,6 +129,8 @@ class Config:
   """A run dir to continue from its last checkpoints (its own config is used; see warpevo/resume.py)."""
   resume_force: bool = False
   """Resume even when an override would change results."""
+  auto_resume: bool = False
+  """If the run dir already holds this run's unfinished logs (a requeued job), continue them."""
 
 
 NETWORK_TYPES = ("standard", "gated")

@@ -18,7 +18,18 @@ from omegaconf import OmegaConf
 from .config import Config, to_config
 from .log.reader import RunRecord, read
 
-RESUMABLE = {"quiet", "device", "checkpoint_every", "rollout.check_every", "rollout.graph", "budget_steps", "max_generations", "resume", "resume_force"}
+RESUMABLE = {
+  "quiet",
+  "device",
+  "checkpoint_every",
+  "rollout.check_every",
+  "rollout.graph",
+  "budget_steps",
+  "max_generations",
+  "resume",
+  "resume_force",
+  "auto_resume",
+}
 GROUPS = ("env", "network", "strategy", "es", "experiment")
 
 

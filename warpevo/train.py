@@ -11,10 +11,12 @@ import os
 import platform
 import sys
 import time
+from pathlib import Path
 
 import hydra
 import numpy as np
 from hydra.core.hydra_config import HydraConfig
+from hydra.experimental.callback import Callback
 from hydra.types import RunMode
 from omegaconf import DictConfig
 
@@ -124,14 +126,14 @@ def _log_episode(log: RunLog, trainer, ep: dict, start_ns: int) -> None:
   log.flush()
 
 
-def run(cfg: Config, out_dir: str, records: dict | None = None) -> list[dict]:
+def run(cfg: Config, out_dir: str, records: dict | None = None, job: int = 0) -> list[dict]:
   """Trains cfg.replications replications into out_dir; returns their summaries. With ``records`` (the
   run's logs by seed, see warpevo.resume), continues each replication from its last checkpoint."""
   from .device import resolve
   from .trainer import Trainer
 
   validate(cfg)
-  device = resolve(cfg.device)
+  device = resolve(cfg.device, job)
   os.makedirs(out_dir, exist_ok=True)
   if records is not None and os.path.exists(os.path.join(out_dir, "summary.json")):
     os.remove(os.path.join(out_dir, "summary.json"))  # an extended run: its old summary no longer holds
@@ -208,18 +210,32 @@ register()
 FAILED_JOBS: list[str] = []  # multirun jobs that failed, reported after the sweep
 
 
+class FailureReport(Callback):
+  """After a sweep (in the launching process, whatever the launcher): collect the jobs' error.txt files."""
+
+  def on_multirun_end(self, config: DictConfig, **kwargs) -> None:
+    for path in sorted(Path(config.hydra.sweep.dir).glob("*/error.txt"), key=lambda p: int(p.parent.name) if p.parent.name.isdigit() else 0):
+      FAILED_JOBS.append(f"job {path.parent.name} ({path.parent}): {path.read_text().strip()}")
+
+
 @hydra.main(config_path=CONF_DIR, config_name="config", version_base="1.3")
 def _app(dcfg: DictConfig) -> None:
   cfg = to_config(dcfg)
   hc = HydraConfig.get()
+  error_file = Path(hc.runtime.output_dir, "error.txt")
+  error_file.unlink(missing_ok=True)  # from an earlier sweep into the same dir
   try:
-    if cfg.resume:
-      from . import resume
+    from . import resume
 
+    out_dir, job = hc.runtime.output_dir, hc.job.num if hc.mode == RunMode.MULTIRUN else 0
+    if cfg.resume:
       records = resume.load(cfg.resume)
-      run(resume.resolve(records, list(hc.overrides.task), cfg.resume_force), cfg.resume, records)
+      run(resume.resolve(records, list(hc.overrides.task), cfg.resume_force), cfg.resume, records, job)
+    elif cfg.auto_resume and any(Path(out_dir).glob("seed_*.mcap")) and not resume.finished(out_dir):
+      records = resume.load(out_dir)  # a requeued job: continue where it was stopped
+      run(resume.resolve(records, [], False), out_dir, records, job)
     else:
-      run(cfg, hc.runtime.output_dir)
+      run(cfg, out_dir, job=job)
   except Exception as e:
     if hc.mode != RunMode.MULTIRUN:
       if isinstance(e, ValueError):
@@ -228,10 +244,8 @@ def _app(dcfg: DictConfig) -> None:
       raise
     # One job's failure must not cost the others their results: note it in its dir and go on.
     line = f"{type(e).__name__}: {e}".splitlines()[0]
-    with open(os.path.join(hc.runtime.output_dir, "error.txt"), "w") as f:
-      f.write(line + "\n")
-    FAILED_JOBS.append(f"job {hc.job.num} ({' '.join(hc.overrides.task)}): {line}")
-    print(f"warpevo-train: job {hc.job.num} failed: {line}", file=sys.stderr)
+    error_file.write_text(line + "\n")
+    print(f"warpevo-train: job {hc.job.num} ({' '.join(hc.overrides.task)}) failed: {line}", file=sys.stderr)
 
 
 def main() -> None:
