@@ -114,3 +114,20 @@ def test_nonfinite_candidates_rank_last_and_are_counted(monkeypatch):
   assert [s["failed"] for s in seen] == [1, 1, 1] and [s["reasons"]["nonfinite"] for s in seen] == [1, 1, 1]
   assert all(np.isfinite(s["fitness_best"]) for s in seen) and np.isfinite(t.reps[0].best_post.fitness)
   assert "failed episodes 1 (nonfinite 1, overflow 0)" in train._progress([(t.reps[0], seen[-1])], cfg, 0.0)
+
+
+def test_contact_overflow_fails_episodes_without_stopping_the_run(monkeypatch):
+  """A forced overflow (one contact slot per world): every episode that touches the floor ends as
+  `overflow` and ranks last, the generation counts them, and the run completes. MJWarp's contact pool is
+  shared by all worlds (naconmax), so a contact overflow marks every world of the batch."""
+  from warpevo import physics
+
+  capacity = physics.contact_capacity
+  monkeypatch.setattr(physics, "contact_capacity", lambda m: (1, capacity(m)[1]))
+  t = Trainer(small(), "cpu")
+  seen = []
+  while t.running:
+    seen += [s for _, s in t.step()]
+  ntrain = t.ntrain
+  assert [s["reasons"]["overflow"] for s in seen] == [ntrain] * 3 and [s["failed"] for s in seen] == [ntrain] * 3
+  assert t.reps[0].generation == 3 and t.reps[0].post_evaluations == 3
