@@ -98,10 +98,11 @@ def throughput(env_name: str, nworld: int, device: str, steps: int, repeats: int
   emit(case, "overflow_worlds", overflow)
 
 
-def study(replications: int, device: str, generations: int, env_name: str) -> None:
-  case = f"study.{env_name}.R{replications}"
+def study(replications: int, device: str, generations: int, env_name: str, pairs: int) -> None:
+  case = f"study.{env_name}.R{replications}" + ("" if pairs == 20 else f".pairs{pairs}")
   cfg = Config(env=EnvConfig(name=env_name), strategy=StrategyConfig(name="paired"), replications=replications, max_generations=generations + 1, device=device)
   cfg.network.hidden = get_env(env_name).hidden
+  cfg.es.pairs = pairs
   t0 = time.perf_counter()
   tr = Trainer(cfg, device)
   tr.step()  # compiles and captures
@@ -126,6 +127,7 @@ def main() -> None:
   p.add_argument("--nworld", nargs="+", type=int, default=[1024, 8192, 32768, 65536])
   p.add_argument("--replications", nargs="+", type=int, default=[1, 11, 22, 64])
   p.add_argument("--generations", type=int, default=5)
+  p.add_argument("--pairs", type=int, default=20, help="antithetic pairs per replication (study case)")
   p.add_argument("--steps", type=int, default=50, help="control steps per timed graph")
   p.add_argument("--repeats", type=int, default=3)
   p.add_argument("--device", default="auto")
@@ -138,7 +140,7 @@ def main() -> None:
         throughput(env, n, device, a.steps, a.repeats)
   if "study" in a.case:
     for R in a.replications:
-      study(R, device, a.generations, a.env[0])
+      study(R, device, a.generations, a.env[0], a.pairs)
 
 
 if __name__ == "__main__":

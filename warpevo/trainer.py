@@ -246,24 +246,17 @@ class Trainer:
     }
     return stats
 
+  def _evaluate(self, x: dict[str, np.ndarray], trajectory: Trajectory | None = None) -> RolloutResult:
+    keys = ("params", "behaviour", "reset_seed", "noise_seed", "world_group", "norm_mean", "norm_std", "collect", "active")
+    return self.rollout.evaluate(*(x[k] for k in keys), action_noise=self.cfg.network.action_noise, trajectory=trajectory)
+
   def step(self) -> list[tuple[Replication, dict]]:
     """One batch: every active replication's generation (and/or pending post-evaluation); returns the
     statistics of each replication that completed a generation in it."""
     batches = [self._prepare(r) if r.active else Batch(None, r.norm.mean, r.norm.std, None) for r in self.reps]
     x = self._inputs(batches)
     t0 = time.perf_counter()
-    res = self.rollout.evaluate(
-      x["params"],
-      x["behaviour"],
-      x["reset_seed"],
-      x["noise_seed"],
-      x["world_group"],
-      x["norm_mean"],
-      x["norm_std"],
-      x["collect"],
-      x["active"],
-      self.cfg.network.action_noise,
-    )
+    res = self._evaluate(x)
     wall = time.perf_counter() - t0
     done = []
     for rep, b in zip(self.reps, batches):
@@ -292,19 +285,7 @@ class Trainer:
     if not worlds:
       return {}
     traj = Trajectory()
-    res = self.rollout.evaluate(
-      x["params"],
-      x["behaviour"],
-      x["reset_seed"],
-      x["noise_seed"],
-      x["world_group"],
-      x["norm_mean"],
-      x["norm_std"],
-      None,
-      x["active"],
-      self.cfg.network.action_noise,
-      trajectory=traj,
-    )
+    res = self._evaluate(x, traj)
     out: dict[int, list[dict]] = {}
     for (k, b), w in worlds.items():
       out.setdefault(k, []).append({"behaviour": b, "return": float(res.returns[w]), "length": int(res.lengths[w])} | traj.world(w))
