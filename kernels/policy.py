@@ -94,8 +94,9 @@ def output_layer(
   # Out:
   ctrl_out: wp.array2d(dtype=float),
 ):
-  """hidden_in (nhidden, nworld); ctrl_out (nworld, nout). The noise of output o at step t is drawn from
-  (noise_seed[w], t·nout + o): deterministic per world, step and output."""
+  """hidden_in (nhidden, nworld); ctrl_out (nworld, nout). The noise of output o at step t is the (o+1)-th
+  normal draw of the stream (noise_seed[w], t·nout): deterministic per world and step, and the same draws
+  as one thread per world taking them in output order."""
   w, o = wp.tid()
   if done_in[w] != 0:
     return
@@ -106,6 +107,9 @@ def output_layer(
   for j in range(nhidden):
     y += params_in[w2 + o * nhidden + j, w] * hidden_in[j, w]
   if noise_std > 0.0:
-    rng = wp.rand_init(noise_seed_in[w], length_in[w] * nout + o)
-    y += noise_std * wp.randn(rng)
+    rng = wp.rand_init(noise_seed_in[w], length_in[w] * nout)
+    z = float(0.0)
+    for _ in range(o + 1):
+      z = wp.randn(rng)
+    y += noise_std * z
   ctrl_out[w, o] = wp.where(wp.isfinite(y), wp.clamp(y, -1.0, 1.0), y)
