@@ -5,7 +5,6 @@ short (15 steps) and the tolerance 1e-4, so CPUs that round differently (FMA) st
 
 import numpy as np
 import pytest
-
 from conftest import make_rollout, random_params
 
 GOLDEN = {
