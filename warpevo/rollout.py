@@ -173,6 +173,9 @@ class Rollout:
       self.joint_lower: wp.array = wp.array(L.joint_lower, dtype=f32)
       self.joint_upper: wp.array = wp.array(L.joint_upper, dtype=f32)
       self.geom_foot: wp.array = wp.array(L.geom_foot, dtype=i32)
+    # The kernels' constant vector arguments, built once rather than at every launch.
+    self.root_offset = wp.vec3(*L.root_offset)
+    self.target = wp.vec2(*env.target)
     self.chunk = min(self.rollout_cfg.check_every, env_cfg.max_steps)
     self.use_graph = self.rollout_cfg.graph and wp.get_device(device).is_cuda
     self._graph = None
@@ -193,9 +196,9 @@ class Rollout:
       n,
       [
         env.root_kind,
-        wp.vec3(*L.root_offset),
+        self.root_offset,
         L.z_initial,
-        wp.vec2(*env.target),
+        self.target,
         self.env_cfg.reset_noise,
         self.qpos0,
         self.joint_qposadr,
@@ -218,9 +221,9 @@ class Rollout:
       self.nworld,
       [
         env.root_kind,
-        wp.vec3(*L.root_offset),
+        self.root_offset,
         L.z_initial,
-        wp.vec2(*env.target),
+        self.target,
         self.joint_qposadr,
         self.joint_dofadr,
         self.joint_lower,
@@ -252,9 +255,9 @@ class Rollout:
       [
         env.reward_kind,
         env.root_kind,
-        wp.vec3(*L.root_offset),
+        self.root_offset,
         L.z_initial,
-        wp.vec2(*env.target),
+        self.target,
         L.dt,
         self.joint_qposadr,
         self.joint_lower,
@@ -276,7 +279,7 @@ class Rollout:
       n,
       [
         env.root_kind,
-        wp.vec3(*L.root_offset),
+        self.root_offset,
         env.z_fall,
         min(env.pitch_limit, 1.0e30),
         self.env_cfg.max_steps,
