@@ -24,7 +24,7 @@ def run_policy(r, params, obs, mean, std, noise=0.0, noise_seed=None, length=0):
   r.noise_seed.assign(np.arange(r.nworld, dtype=np.int32) if noise_seed is None else noise_seed)
   r.noise_std = noise
   with wp.ScopedDevice(r.device):
-    r._act()
+    r._policy()
   return r.d.ctrl.numpy().astype(np.float64), r.hidden.numpy().T.astype(np.float64)
 
 

@@ -5,11 +5,16 @@ Prints ``case.metric value`` lines. Cases:
   physics) per second against raw MJWarp (substeps × mjw.step on the same data, continuing from the states
   the rollout reached with its last controls held), both captured as CUDA graphs of the same length.
   Termination is disabled for this case (every world stays live), so the ratio compares equal physics work.
-- ``study``: wall time per generation at the study's population for R replications side by side.
+  Each stage of the control step is also timed alone (``stage.*``: the per-stage tree, µs per world-step).
+- ``study``: wall time per generation at the study's population for R replications side by side, and the
+  fraction of it spent in physics, policy, the other kernels, launches/syncs, transfers, numpy ES, Python.
+- ``ttf``: time to fitness — one replication with P pairs trained for a fixed wall time; when its best
+  post-evaluation fitness first reaches the study's levels (``--curves`` saves the curves, ``--plot`` draws them).
 Compile time is reported apart (``*.compile_s``).
 
   python tools/bench.py --case throughput --env hopper ant --nworld 1024 8192
   python tools/bench.py --case study --replications 1 11 22 64 --generations 5
+  python tools/bench.py --case ttf --pairs 256 1024 4096 --lr 0.03 --seconds 60 --curves ttf.json
 """
 
 from __future__ import annotations
@@ -61,6 +66,11 @@ def _timed_graph(fn, device: str, steps: int, repeats: int) -> float:
   return best / steps
 
 
+def stage_costs(r: Rollout, device: str, steps: int, repeats: int) -> dict[str, float]:
+  """Seconds per control step of each stage of r's control step, each timed alone as a graph."""
+  return {name: _timed_graph(fn, device, steps, repeats) for name, fn in r.stages().items()}
+
+
 def throughput(env_name: str, nworld: int, device: str, steps: int, repeats: int) -> None:
   case = f"throughput.{env_name}.n{nworld}"
   env = dataclasses.replace(get_env(env_name), z_fall=-1e9, pitch_limit=1e9)
@@ -81,57 +91,139 @@ def throughput(env_name: str, nworld: int, device: str, steps: int, repeats: int
     wp.synchronize_device(device)
   emit(case, "compile_s", time.perf_counter() - t0)
   sec_rollout = _timed_graph(r.control_step, device, steps, repeats)
-
-  # Raw MJWarp on the same model and data, continuing from the states the rollout reached, the policy's
-  # last controls held: the same physics work without warpevo's kernels.
-  def raw():
-    for _ in range(pcfg.substeps):
-      mjw.step(r.m, r.d)
-
-  sec_raw = _timed_graph(raw, device, steps, repeats)
+  # Raw MJWarp = the rollout's physics stage alone (substeps × mjw.step on the rollout's own data,
+  # continuing from the states it reached, its last controls held): the same physics work without
+  # warpevo's kernels. The other stages, timed alone too, make the per-stage tree.
+  stages = stage_costs(r, device, steps, repeats)
+  sec_raw = stages["physics"]
   emit(case, "raw_control_steps_per_s", nworld / sec_raw)
   emit(case, "raw_physics_steps_per_s", nworld * pcfg.substeps / sec_raw)
   emit(case, "rollout_control_steps_per_s", nworld / sec_rollout)
   emit(case, "us_per_world_step", 1e6 * sec_rollout / nworld)
   emit(case, "ratio", sec_raw / sec_rollout)
+  for name, sec in stages.items():
+    emit(case, f"stage.{name}.us_per_world_step", 1e6 * sec / nworld)
   overflow = int(np.count_nonzero(r.d.overflow.numpy() & 0x1F))
   emit(case, "overflow_worlds", overflow)
 
 
-def study(replications: int, device: str, generations: int, env_name: str, pairs: int) -> None:
-  case = f"study.{env_name}.R{replications}" + ("" if pairs == 20 else f".pairs{pairs}")
-  cfg = Config(env=EnvConfig(name=env_name), strategy=StrategyConfig(name="paired"), replications=replications, max_generations=generations + 1, device=device)
+def study_config(env_name: str, replications: int, pairs: int, device: str, **es) -> Config:
+  """The study's protocol (strategy 2, 500-step episodes) with R replications and `pairs` pairs."""
+  cfg = Config(env=EnvConfig(name=env_name), strategy=StrategyConfig(name="paired"), replications=replications, device=device)
   cfg.network.hidden = get_env(env_name).hidden
-  cfg.es.pairs = pairs
+  cfg.es = dataclasses.replace(cfg.es, pairs=pairs, **es)
+  return cfg
+
+
+def study(replications: int, device: str, generations: int, env_name: str, pairs: int, steps: int, repeats: int) -> None:
+  case = f"study.{env_name}.R{replications}" + ("" if pairs == 20 else f".pairs{pairs}")
+  cfg = study_config(env_name, replications, pairs, device)
+  cfg.max_generations = generations + 1
   t0 = time.perf_counter()
   tr = Trainer(cfg, device)
   tr.step()  # compiles and captures
   emit(case, "compile_s", time.perf_counter() - t0)
+  wall0, timing0 = dict(tr.wall), dataclasses.replace(tr.rollout.timing)
   t0 = time.perf_counter()
   steps0 = sum(r.steps for r in tr.reps)
   for _ in range(generations):
     tr.step()
   wall = (time.perf_counter() - t0) / generations
-  steps = (sum(r.steps for r in tr.reps) - steps0) / generations / replications
+  steps_gen = (sum(r.steps for r in tr.reps) - steps0) / generations / replications
   emit(case, "worlds", tr.rollout.nworld)
   emit(case, "s_per_generation", wall)
-  emit(case, "steps_per_generation_per_replication", steps)
-  emit(case, "steps_per_s", steps * replications / wall)
-  emit(case, "projected_s_to_50M", 50e6 / steps * wall)
+  emit(case, "steps_per_generation_per_replication", steps_gen)
+  emit(case, "steps_per_s", steps_gen * replications / wall)
+  emit(case, "projected_s_to_50M", 50e6 / steps_gen * wall)
+  # Where a generation's time goes: host phases from the trainer's and the rollout's clocks; the device
+  # stages from each stage's cost at this nworld (timed alone) × the control steps launched.
+  t, t0_ = tr.rollout.timing, timing0
+  control_steps = (t.control_steps - t0_.control_steps) / generations
+  cost = stage_costs(tr.rollout, device, steps, repeats)
+  parts = {
+    "physics": control_steps * cost["physics"],
+    "policy": control_steps * (cost["policy"] + cost["obs_stats"]),
+    "obs_reward_termination": control_steps * (cost["observe"] + cost["reward"] + cost["terminate"] + cost["feet_contact"]),
+  }
+  episodes = (t.episodes - t0_.episodes) / generations
+  parts["launch_and_sync"] = episodes - sum(parts.values())
+  parts["transfer"] = (t.upload - t0_.upload + t.readback - t0_.readback) / generations
+  parts["es_numpy"] = (tr.wall["prepare"] - wall0["prepare"] + tr.wall["consume"] - wall0["consume"]) / generations
+  parts["python_other"] = wall - episodes - parts["transfer"] - parts["es_numpy"]
+  emit(case, "control_steps_per_generation", control_steps)
+  emit(case, "ms_per_control_step", 1e3 * episodes / control_steps)
+  for name, sec in parts.items():
+    emit(case, f"fraction.{name}", sec / wall)
+
+
+def time_to_fitness(env_name: str, pairs: int, lr: float, seconds: float, device: str, levels: list[float], curves: dict) -> None:
+  """Trains one replication with `pairs` pairs for `seconds` of wall time (after compiling); reports the
+  wall time at which the best post-evaluation fitness first reaches each level."""
+  case = f"ttf.{env_name}.pairs{pairs}.lr{lr:g}"
+  cfg = study_config(env_name, 1, pairs, device, lr=lr)
+  cfg.budget_steps = 10**12
+  tr = Trainer(cfg, device)
+  tr.step()  # compiles and captures; counted as generation 1
+  rep = tr.reps[0]
+  t0 = time.perf_counter()
+  curve = []
+  while (elapsed := time.perf_counter() - t0) < seconds:
+    curve.append((elapsed, rep.steps, rep.best_post.fitness if np.isfinite(rep.best_post.fitness) else None))
+    tr.step()
+  curve.append((time.perf_counter() - t0, rep.steps, rep.best_post.fitness))
+  curves[case] = {"pairs": pairs, "lr": lr, "worlds": tr.rollout.nworld, "curve": curve}
+  emit(case, "generations", rep.generation)
+  emit(case, "best_post_fitness", rep.best_post.fitness)
+  for level in levels:
+    hit = next((c[0] for c in curve if c[2] is not None and c[2] >= level), np.inf)
+    emit(case, f"s_to_{level:g}", hit)
+
+
+def plot_curves(curves_json: str, png: str) -> None:
+  """Best post-evaluation fitness against wall time, one line per (pairs, lr)."""
+  import json
+
+  import matplotlib
+
+  matplotlib.use("Agg")
+  import matplotlib.pyplot as plt
+
+  with open(curves_json) as f:
+    data = json.load(f)
+  fig, ax = plt.subplots(figsize=(6, 4))
+  for run in data["runs"].values():
+    c = [p for p in run["curve"] if p[2] is not None]
+    ax.plot([p[0] for p in c], [p[2] for p in c], label=f"{run['pairs']} pairs ({run['worlds']} worlds), lr {run['lr']:g}")
+  for level in data["levels"]:
+    ax.axhline(level, color="grey", lw=0.8, ls="--")
+  ax.set_xlabel("wall time after compile (s)")
+  ax.set_ylabel("best post-evaluation fitness")
+  ax.set_title(f"{data['env']}, strategy 2, one replication — {data['device']}")
+  ax.legend(fontsize=8)
+  fig.tight_layout()
+  fig.savefig(png, dpi=120)
 
 
 def main() -> None:
   p = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-  p.add_argument("--case", choices=("throughput", "study"), nargs="+", default=["throughput"])
+  p.add_argument("--case", choices=("throughput", "study", "ttf"), nargs="+", default=["throughput"])
   p.add_argument("--env", nargs="+", default=["hopper", "ant"], choices=("hopper", "ant"))
   p.add_argument("--nworld", nargs="+", type=int, default=[1024, 8192, 32768, 65536])
   p.add_argument("--replications", nargs="+", type=int, default=[1, 11, 22, 64])
   p.add_argument("--generations", type=int, default=5)
-  p.add_argument("--pairs", type=int, default=20, help="antithetic pairs per replication (study case)")
+  p.add_argument("--pairs", nargs="+", type=int, default=[20], help="antithetic pairs per replication (study, ttf)")
+  p.add_argument("--lr", nargs="+", type=float, default=[0.01], help="Adam stepsizes (ttf case)")
+  p.add_argument("--seconds", type=float, default=60.0, help="wall time per run (ttf case)")
+  p.add_argument("--levels", nargs="+", type=float, default=[1137.19, 1382.38], help="fitness levels (ttf; the study's Hopper means)")
+  p.add_argument("--curves", help="write the ttf curves to this JSON file")
+  p.add_argument("--plot", nargs=2, metavar=("CURVES_JSON", "PNG"), help="plot saved ttf curves and exit")
   p.add_argument("--steps", type=int, default=50, help="control steps per timed graph")
   p.add_argument("--repeats", type=int, default=3)
   p.add_argument("--device", default="auto")
   a = p.parse_args()
+  if a.plot:
+    plot_curves(*a.plot)
+    return
   device = resolve(a.device)
   print(f"# device {device} {wp.get_device(device).name}", flush=True)
   if "throughput" in a.case:
@@ -140,7 +232,18 @@ def main() -> None:
         throughput(env, n, device, a.steps, a.repeats)
   if "study" in a.case:
     for R in a.replications:
-      study(R, device, a.generations, a.env[0], a.pairs)
+      for pairs in a.pairs:
+        study(R, device, a.generations, a.env[0], pairs, a.steps, a.repeats)
+  if "ttf" in a.case:
+    curves: dict = {}
+    for pairs in a.pairs:
+      for lr in a.lr:
+        time_to_fitness(a.env[0], pairs, lr, a.seconds, device, a.levels, curves)
+    if a.curves:
+      import json
+
+      with open(a.curves, "w") as f:
+        json.dump({"env": a.env[0], "device": wp.get_device(device).name, "levels": a.levels, "runs": curves}, f)
 
 
 if __name__ == "__main__":

@@ -9,6 +9,7 @@ done) and stops once all are. On the CPU the same launches run eagerly.
 from __future__ import annotations
 
 import dataclasses
+import time
 
 import mujoco
 import mujoco_warp as mjw
@@ -45,6 +46,16 @@ class RolloutResult:
   def failed(self) -> np.ndarray:
     """Episodes whose return is not to be trusted (non-finite state or a buffer overflow)."""
     return (self.reasons == REASONS.index("nonfinite")) | (self.reasons == REASONS.index("overflow"))
+
+
+@dataclasses.dataclass
+class Timing:
+  """Where a rollout's wall time went, summed over evaluate() calls (seconds; host clock)."""
+
+  upload: float = 0.0  # host → device: the batch's inputs
+  episodes: float = 0.0  # reset and control steps until every world is done (device work + waits)
+  readback: float = 0.0  # device → host: the results
+  control_steps: int = 0  # control steps launched (all worlds at once)
 
 
 @dataclasses.dataclass
@@ -179,6 +190,7 @@ class Rollout:
     self.chunk = min(self.rollout_cfg.check_every, env_cfg.max_steps)
     self.use_graph = self.rollout_cfg.graph and wp.get_device(device).is_cuda
     self._graph = None
+    self.timing = Timing()
 
   # -- launches -----------------------------------------------------------------------------------
   def _launch(self, kernel, dim, inputs):
@@ -238,20 +250,25 @@ class Rollout:
       ],
     )
 
-  def _act(self) -> None:
+  def _accumulate_obs(self) -> None:
+    self._launch(obs_stats.accumulate_obs, self.nworld, [self.obs, self.collect, self.done, self.obs_sum, self.obs_sumsq, self.obs_count])
+
+  def _policy(self) -> None:
     n, net, L, done = self.nworld, self.net, self.layout, self.done
-    self._launch(obs_stats.accumulate_obs, n, [self.obs, self.collect, done, self.obs_sum, self.obs_sumsq, self.obs_count])
     self._launch(policy.normalize_inputs, (n, L.nobs), [self.obs, self.norm_mean, self.norm_std, self.world_group, done, self.x])
     self._launch(policy.hidden_preactivation, (n, net.nhidden), [self.params, self.x, done, self.pre])
     self._launch(policy.hidden_activation, (n, net.nhidden), [net.ngated, self.pre, done, self.hidden])
     self._launch(policy.output_layer, (n, L.nact), [net.nin, self.noise_std, self.params, self.hidden, self.noise_seed, self.lengths, done, self.d.ctrl])
 
-  def _after_physics(self, trajectory: Trajectory | None = None) -> None:
-    L, env, n = self.layout, self.env, self.nworld
-    self._observe()
+  def _physics(self) -> None:
+    for _ in range(self.substeps):
+      mjw.step(self.m, self.d)
+
+  def _reward(self) -> None:
+    L, env = self.layout, self.env
     self._launch(
       reward.reward,
-      n,
+      self.nworld,
       [
         env.reward_kind,
         env.root_kind,
@@ -272,11 +289,12 @@ class Rollout:
         self.term_sums,
       ],
     )
-    if trajectory is not None:  # the state the reward saw, before a finished world is parked
-      trajectory.qpos.append(self.d.qpos.numpy().copy())
+
+  def _terminate(self) -> None:
+    env = self.env
     self._launch(
       termination.terminate,
-      n,
+      self.nworld,
       [
         env.root_kind,
         self.root_offset,
@@ -296,22 +314,43 @@ class Rollout:
         self.ndone,
       ],
     )
+
+  def _feet_contact(self) -> None:
     self.feet.zero_()
     self._launch(
-      contacts.feet_contact, self.d.naconmax, [L.floor_geom, self.geom_foot, self.d.nacon, self.d.contact.geom, self.d.contact.worldid, self.done, self.feet]
+      contacts.feet_contact,
+      self.d.naconmax,
+      [self.layout.floor_geom, self.geom_foot, self.d.nacon, self.d.contact.geom, self.d.contact.worldid, self.done, self.feet],
     )
+
+  def stages(self) -> dict:
+    """The launches of one control step, in order, by stage name (for per-stage timing)."""
+    return {
+      "obs_stats": self._accumulate_obs,
+      "policy": self._policy,
+      "physics": self._physics,
+      "observe": self._observe,
+      "reward": self._reward,
+      "terminate": self._terminate,
+      "feet_contact": self._feet_contact,
+    }
 
   def control_step(self, trajectory: Trajectory | None = None) -> None:
     """One control step of every world (launches only, unless recording a trajectory)."""
     if trajectory is not None:
       trajectory.obs.append(self.obs.numpy().copy())
       trajectory.live.append(self.done.numpy() == 0)
-    self._act()
+    self._accumulate_obs()
+    self._policy()
     if trajectory is not None:
       trajectory.ctrl.append(self.d.ctrl.numpy().copy())
-    for _ in range(self.substeps):
-      mjw.step(self.m, self.d)
-    self._after_physics(trajectory)
+    self._physics()
+    self._observe()
+    self._reward()
+    if trajectory is not None:  # the state the reward saw, before a finished world is parked
+      trajectory.qpos.append(self.d.qpos.numpy().copy())
+    self._terminate()
+    self._feet_contact()
 
   def _chunk(self) -> None:
     for _ in range(self.chunk):
@@ -331,7 +370,14 @@ class Rollout:
     wp.capture_launch(self._graph)
 
   # -- the public call ----------------------------------------------------------------------------
-  def reset(
+  def reset(self, *args, **kwargs) -> None:
+    """Uploads the inputs of one batch of episodes (arguments as ``upload``) and resets every world to
+    its first observation."""
+    self.upload(*args, **kwargs)
+    with wp.ScopedDevice(self.device):
+      self._reset()
+
+  def upload(
     self,
     params: np.ndarray,
     behaviour: np.ndarray,
@@ -344,9 +390,8 @@ class Rollout:
     active: np.ndarray | None = None,
     action_noise: float = 0.0,
   ) -> None:
-    """Uploads the inputs of one batch of episodes and resets every world to its first observation.
-    params (nworld, nparam); behaviour, reset_seed, noise_seed, world_group, collect, active (nworld,);
-    norm_mean/std (ngroup, nobs), identity when None."""
+    """Copies one batch's inputs to the device. params (nworld, nparam); behaviour, reset_seed,
+    noise_seed, world_group, collect, active (nworld,); norm_mean/std (ngroup, nobs), identity when None."""
     n, L = self.nworld, self.layout
     if params.shape != (n, self.net.nparam):
       raise ValueError(f"params has shape {params.shape}; expected {(n, self.net.nparam)}")
@@ -363,14 +408,16 @@ class Rollout:
     self.active.assign(np.ones(n, np.int32) if active is None else np.asarray(active, dtype=np.int32))
     self.norm_mean.assign(np.zeros((self.ngroup, L.nobs), np.float32) if norm_mean is None else norm_mean.astype(np.float32))
     self.norm_std.assign(np.ones((self.ngroup, L.nobs), np.float32) if norm_std is None else norm_std.astype(np.float32))
-    with wp.ScopedDevice(self.device):
-      self._reset()
 
   def evaluate(self, *args, trajectory: Trajectory | None = None, **kwargs) -> RolloutResult:
-    """Runs one episode in every active world (arguments as ``reset``). Inactive worlds report length 0
+    """Runs one episode in every active world (arguments as ``upload``). Inactive worlds report length 0
     and return 0. With a ``trajectory``, the steps run eagerly and are recorded into it (for replay and
     analysis: one host copy per step)."""
-    self.reset(*args, **kwargs)
+    t_start = time.perf_counter()
+    self.upload(*args, **kwargs)
+    t_uploaded = time.perf_counter()
+    with wp.ScopedDevice(self.device):
+      self._reset()
     n = self.nworld
     steps = 0
     while steps < self.env_cfg.max_steps:
@@ -383,8 +430,9 @@ class Rollout:
         steps += 1
       if int(self.ndone.numpy()[0]) >= n:
         break
+    t_done = time.perf_counter()
     # Copies: on the CPU .numpy() is a view of memory the next evaluate() overwrites.
-    return RolloutResult(
+    result = RolloutResult(
       returns=self.returns.numpy().astype(np.float64),
       lengths=self.lengths.numpy().copy(),
       reasons=self.reasons.numpy().copy(),
@@ -394,3 +442,9 @@ class Rollout:
       obs_sumsq=self.obs_sumsq.numpy().copy(),
       obs_count=self.obs_count.numpy().copy(),
     )
+    t = self.timing
+    t.upload += t_uploaded - t_start
+    t.episodes += t_done - t_uploaded
+    t.readback += time.perf_counter() - t_done
+    t.control_steps += steps
+    return result

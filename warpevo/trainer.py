@@ -143,6 +143,8 @@ class Trainer:
     self.net = NetworkSpec.build(cfg.network, L.nobs, L.nact)
     self.rollout = Rollout(self.env, cfg.env, cfg.physics, self.net, self.R * self.slot, device, cfg.rollout, ngroup=self.R)
     self.reps = [Replication(k, cfg.seed + k, cfg, self.net) for k in range(self.R)]
+    # Host seconds per phase of step(), summed: ES ask + batch inputs, the rollout, ES tell + statistics.
+    self.wall = {"prepare": 0.0, "evaluate": 0.0, "consume": 0.0}
 
   # -- one generation ------------------------------------------------------------------------------
   def _prepare(self, rep: Replication) -> Batch:
@@ -253,18 +255,22 @@ class Trainer:
   def step(self) -> list[tuple[Replication, dict]]:
     """One batch: every active replication's generation (and/or pending post-evaluation); returns the
     statistics of each replication that completed a generation in it."""
+    t0 = time.perf_counter()
     batches = [self._prepare(r) if r.active else Batch(None, r.norm.mean, r.norm.std, None) for r in self.reps]
     x = self._inputs(batches)
-    t0 = time.perf_counter()
+    t1 = time.perf_counter()
     res = self._evaluate(x)
-    wall = time.perf_counter() - t0
+    t2 = time.perf_counter()
     done = []
     for rep, b in zip(self.reps, batches):
       if b.proposal is None and b.post is None:
         continue
-      stats = self._consume(rep, b, res, x, wall)
+      stats = self._consume(rep, b, res, x, t2 - t1)
       if stats is not None:
         done.append((rep, stats))
+    self.wall["prepare"] += t1 - t0
+    self.wall["evaluate"] += t2 - t1
+    self.wall["consume"] += time.perf_counter() - t2
     return done
 
   def best_episodes(self) -> dict[int, list[dict]]:
