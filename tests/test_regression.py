@@ -22,3 +22,22 @@ def test_cpu_returns_unchanged(env):
   returns, lengths = GOLDEN[env]
   np.testing.assert_array_equal(res.lengths, lengths)
   np.testing.assert_allclose(res.returns, returns, rtol=1e-4, atol=2e-6)
+
+
+def test_cpu_graph_replay_equals_eager_launches():
+  """The CPU replays Warp's recorded launches (rollout.graph); launching every kernel from Python instead
+  gives the same episodes bit for bit, early stop included (worlds end at different steps)."""
+  n = 8
+  graph = make_rollout("hopper", n, max_steps=60)
+  eager = make_rollout("hopper", n, max_steps=60)
+  eager.use_graph = False
+  assert graph.use_graph
+  params = random_params(graph.net, n, seed=3, scale=0.3)
+  s = np.arange(n)
+  collect = (s % 3 == 0).astype(np.int32)
+  a = graph.evaluate(params, s % 2, s, s + 7, collect=collect, action_noise=0.01)
+  b = eager.evaluate(params, s % 2, s, s + 7, collect=collect, action_noise=0.01)
+  assert len(set(a.lengths.tolist())) > 1
+  for field in ("returns", "lengths", "reasons", "term_sums", "obs_sum", "obs_sumsq", "obs_count"):
+    np.testing.assert_array_equal(getattr(a, field), getattr(b, field), err_msg=field)
+  assert graph.timing.control_steps == eager.timing.control_steps > 0

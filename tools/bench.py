@@ -23,7 +23,6 @@ import argparse
 import dataclasses
 import time
 
-import mujoco_warp as mjw
 import numpy as np
 import warp as wp
 
@@ -41,20 +40,12 @@ def emit(case: str, metric: str, value: float) -> None:
 
 
 def _timed_graph(fn, device: str, steps: int, repeats: int) -> float:
-  """Seconds per call of fn, captured as one graph of `steps` calls (eager on the CPU)."""
-  dev = wp.get_device(device)
+  """Seconds per call of fn, captured as one graph of `steps` calls (as the rollout runs them)."""
   with wp.ScopedDevice(device):
-    if dev.is_cuda:
-      with wp.ScopedCapture() as cap:
-        for _ in range(steps):
-          fn()
-      run = lambda: wp.capture_launch(cap.graph)  # noqa: E731
-    else:
-
-      def run():
-        for _ in range(steps):
-          fn()
-
+    with wp.ScopedCapture() as cap:
+      for _ in range(steps):
+        fn()
+    run = lambda: wp.capture_launch(cap.graph)  # noqa: E731
     run()
     wp.synchronize_device(device)
     best = np.inf
@@ -115,10 +106,11 @@ def study_config(env_name: str, replications: int, pairs: int, device: str, **es
   return cfg
 
 
-def study(replications: int, device: str, generations: int, env_name: str, pairs: int, steps: int, repeats: int) -> None:
-  case = f"study.{env_name}.R{replications}" + ("" if pairs == 20 else f".pairs{pairs}")
+def study(replications: int, device: str, generations: int, env_name: str, pairs: int, steps: int, repeats: int, check_every: int) -> None:
+  case = f"study.{env_name}.R{replications}" + ("" if pairs == 20 else f".pairs{pairs}") + f".k{check_every}"
   cfg = study_config(env_name, replications, pairs, device)
   cfg.max_generations = generations + 1
+  cfg.rollout.check_every = check_every
   t0 = time.perf_counter()
   tr = Trainer(cfg, device)
   tr.step()  # compiles and captures
@@ -212,6 +204,7 @@ def main() -> None:
   p.add_argument("--replications", nargs="+", type=int, default=[1, 11, 22, 64])
   p.add_argument("--generations", type=int, default=5)
   p.add_argument("--pairs", nargs="+", type=int, default=[20], help="antithetic pairs per replication (study, ttf)")
+  p.add_argument("--check-every", nargs="+", type=int, default=[RolloutConfig.check_every], help="rollout.check_every (study case)")
   p.add_argument("--lr", nargs="+", type=float, default=[0.01], help="Adam stepsizes (ttf case)")
   p.add_argument("--seconds", type=float, default=60.0, help="wall time per run (ttf case)")
   p.add_argument("--levels", nargs="+", type=float, default=[1137.19, 1382.38], help="fitness levels (ttf; the study's Hopper means)")
@@ -233,7 +226,8 @@ def main() -> None:
   if "study" in a.case:
     for R in a.replications:
       for pairs in a.pairs:
-        study(R, device, a.generations, a.env[0], pairs, a.steps, a.repeats)
+        for k in a.check_every:
+          study(R, device, a.generations, a.env[0], pairs, a.steps, a.repeats, k)
   if "ttf" in a.case:
     curves: dict = {}
     for pairs in a.pairs:

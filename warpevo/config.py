@@ -100,7 +100,8 @@ class RolloutConfig:
   check_every: int = 50
   """Control steps between checks whether every world has finished (one host sync each)."""
   graph: bool = True
-  """Capture the control steps as a CUDA graph (CUDA only)."""
+  """Capture the control steps as a graph and replay it (CUDA graph; on the CPU Warp's recorded launches).
+  false: launch every kernel from Python each step (slow; for debugging)."""
 
 
 @dataclass
