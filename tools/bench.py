@@ -2,9 +2,10 @@
 
 Prints ``case.metric value`` lines. Cases:
 - ``throughput``: per env and nworld, control steps (policy + obs + reward + termination + substeps ×
-  physics) per second against raw MJWarp (substeps × mjw.step on the same data, continuing from the states
-  the rollout reached with its last controls held), both captured as CUDA graphs of the same length.
-  Termination is disabled for this case (every world stays live), so the ratio compares equal physics work.
+  physics) per second against raw MJWarp (substeps × mjw.step on the same data from the same reset states,
+  with the controls the rollout applied replayed: the same trajectories), both captured as graphs of the
+  same length. Termination is disabled for this case (every world stays live), so the ratio compares equal
+  physics work.
   Each stage of the control step is also timed alone (``stage.*``: the per-stage tree, µs per world-step).
 - ``study``: wall time per generation at the study's population for R replications side by side, and the
   fraction of it spent in physics, policy, the other kernels, launches/syncs, transfers, numpy ES, Python.
@@ -77,21 +78,41 @@ def throughput(env_name: str, nworld: int, device: str, steps: int, repeats: int
   params = theta + 0.02 * rng.standard_normal((nworld, net.nparam))
   seeds = np.arange(nworld)
   r.reset(params, seeds % 2, seeds, seeds, action_noise=0.01)
+  # One untimed pass records the controls the policy applies at every step (and compiles).
+  ctrl_log = wp.zeros((steps, nworld, L.nact), dtype=wp.float32, device=device)
   with wp.ScopedDevice(device):
-    r.control_step()
+    for t in range(steps):
+      r.control_step()
+      wp.copy(ctrl_log[t], r.d.ctrl)
     wp.synchronize_device(device)
   emit(case, "compile_s", time.perf_counter() - t0)
-  sec_rollout = _timed_graph(r.control_step, device, steps, repeats)
-  # Raw MJWarp = the rollout's physics stage alone (substeps × mjw.step on the rollout's own data,
-  # continuing from the states it reached, its last controls held): the same physics work without
-  # warpevo's kernels. The other stages, timed alone too, make the per-stage tree.
-  stages = stage_costs(r, device, steps, repeats)
-  sec_raw = stages["physics"]
+
+  # Both timed graphs start each replay from the same reset states. The rollout runs its control steps;
+  # raw MJWarp runs substeps × mjw.step per control step with the rollout's recorded controls copied in:
+  # the same trajectories (the same contacts and solver iterations), without warpevo's kernels.
+  def rollout_steps():
+    r._reset()
+    for _ in range(steps):
+      r.control_step()
+
+  def raw_steps():
+    r._reset()
+    for t in range(steps):
+      wp.copy(r.d.ctrl, ctrl_log[t])
+      r._physics()
+
+  sec_rollout = _timed_graph(rollout_steps, device, 1, repeats) / steps
+  sec_raw = _timed_graph(raw_steps, device, 1, repeats) / steps
   emit(case, "raw_control_steps_per_s", nworld / sec_raw)
   emit(case, "raw_physics_steps_per_s", nworld * pcfg.substeps / sec_raw)
   emit(case, "rollout_control_steps_per_s", nworld / sec_rollout)
   emit(case, "us_per_world_step", 1e6 * sec_rollout / nworld)
   emit(case, "ratio", sec_raw / sec_rollout)
+  # The per-stage tree: each stage timed alone. Physics alone continues from the last state with the last
+  # controls held — the baseline of runs 1–2 in BENCHMARKS.md; held controls let MJWarp's solver converge in
+  # fewer iterations, so that baseline is cheaper than the physics the rollout runs.
+  stages = stage_costs(r, device, steps, repeats)
+  emit(case, "ratio_held_controls", stages["physics"] / sec_rollout)
   for name, sec in stages.items():
     emit(case, f"stage.{name}.us_per_world_step", 1e6 * sec / nworld)
   overflow = int(np.count_nonzero(r.d.overflow.numpy() & 0x1F))
