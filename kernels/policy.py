@@ -5,8 +5,9 @@ Parameter layout (warpevo's; ``warpevo.network`` converts from the original's ge
 The device arrays hold one column per world, ``(nparam, nworld)``, so that neighbouring threads (worlds)
 read neighbouring addresses.
 
-Four launches, each one thread per (world, unit), so no thread walks a whole parameter vector (with one
-thread per world the latency of ~2·nparam dependent loads dominated the control step):
+Four launches, each one thread per (unit, world), so no thread walks a whole parameter vector (with one
+thread per world the latency of ~2·nparam dependent loads dominated the control step). The world is the
+fastest launch index: neighbouring threads are neighbouring worlds and read neighbouring parameter columns.
 ``normalize_inputs`` x = clip((obs − mean)/std, ±5) with the statistics of the world's group (its ES
 replication); ``hidden_preactivation`` n = W1·x + b1; ``hidden_activation`` a = tanh(n) (standard,
 ``ngated == 0``) or, neuro-regulated, a_k = tanh(n_k)·logistic(n_{k+nhidden/2}) for k < ngated and 0
@@ -31,7 +32,7 @@ def normalize_inputs(
   x_out: wp.array2d(dtype=float),
 ):
   """obs_in (nworld, nin); norm_* (ngroup, nin); x_out (nin, nworld)."""
-  w, i = wp.tid()
+  i, w = wp.tid()
   if done_in[w] != 0:
     return
   g = world_group_in[w]
@@ -48,7 +49,7 @@ def hidden_preactivation(
   pre_out: wp.array2d(dtype=float),
 ):
   """params_in (nparam, nworld); x_in (nin, nworld); pre_out (nhidden, nworld)."""
-  w, j = wp.tid()
+  j, w = wp.tid()
   if done_in[w] != 0:
     return
   nin = x_in.shape[0]
@@ -69,7 +70,7 @@ def hidden_activation(
   hidden_out: wp.array2d(dtype=float),
 ):
   """pre_in, hidden_out (nhidden, nworld): unit j is gated by unit j + nhidden/2."""
-  w, j = wp.tid()
+  j, w = wp.tid()
   if done_in[w] != 0:
     return
   a = wp.tanh(pre_in[j, w])
@@ -97,7 +98,7 @@ def output_layer(
   """hidden_in (nhidden, nworld); ctrl_out (nworld, nout). The noise of output o at step t is the (o+1)-th
   normal draw of the stream (noise_seed[w], t·nout): deterministic per world and step, and the same draws
   as one thread per world taking them in output order."""
-  w, o = wp.tid()
+  o, w = wp.tid()
   if done_in[w] != 0:
     return
   nhidden = hidden_in.shape[0]

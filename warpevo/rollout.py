@@ -256,10 +256,10 @@ class Rollout:
 
   def _policy(self) -> None:
     n, net, L, done = self.nworld, self.net, self.layout, self.done
-    self._launch(policy.normalize_inputs, (n, L.nobs), [self.obs, self.norm_mean, self.norm_std, self.world_group, done, self.x])
-    self._launch(policy.hidden_preactivation, (n, net.nhidden), [self.params, self.x, done, self.pre])
-    self._launch(policy.hidden_activation, (n, net.nhidden), [net.ngated, self.pre, done, self.hidden])
-    self._launch(policy.output_layer, (n, L.nact), [net.nin, self.noise_std, self.params, self.hidden, self.noise_seed, self.lengths, done, self.d.ctrl])
+    self._launch(policy.normalize_inputs, (L.nobs, n), [self.obs, self.norm_mean, self.norm_std, self.world_group, done, self.x])
+    self._launch(policy.hidden_preactivation, (net.nhidden, n), [self.params, self.x, done, self.pre])
+    self._launch(policy.hidden_activation, (net.nhidden, n), [net.ngated, self.pre, done, self.hidden])
+    self._launch(policy.output_layer, (L.nact, n), [net.nin, self.noise_std, self.params, self.hidden, self.noise_seed, self.lengths, done, self.d.ctrl])
 
   def _physics(self) -> None:
     for _ in range(self.substeps):
