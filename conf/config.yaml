@@ -1,5 +1,5 @@
 # warpevo-train's config. The schema (types, defaults, meaning of every key) is warpevo/config.py;
-# docs/config.md lists it. Groups: env, network, strategy, es; presets: experiment=quickstart|paper_hopper|paper_ant.
+# docs/config.md lists it. Groups: env, network, strategy, es; presets: experiment=quickstart|paper_hopper|paper_ant|large_population.
 defaults:
   - config_schema
   - env: hopper

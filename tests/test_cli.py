@@ -50,6 +50,8 @@ def test_presets_compose():
   assert (q.env.name, q.es.pairs, q.max_generations) == ("hopper", 8, 10)
   p = config(["experiment=paper_ant"])
   assert (p.env.name, p.network.hidden, p.budget_steps, p.es.pairs, p.es.sigma) == ("ant", 100, 100_000_000, 20, 0.02)
+  big = config(["experiment=large_population"])
+  assert (big.env.name, big.es.pairs, big.es.lr, big.strategy.name, big.budget_steps) == ("hopper", 1024, 0.03, "paired", 18_000_000)
   h = config(["experiment=paper_hopper", "network=gated", "es.sigma=0.03"])
   assert (h.network.type, h.es.sigma, h.strategy.name, h.budget_steps) == ("gated", 0.03, "paired", 50_000_000)
 

@@ -15,7 +15,7 @@ CASES: list[tuple[str, list[str], str]] = [
   ("warpevo-train", ["strategy=third"], "unknown strategy 'third'; valid choices: paired, per_behaviour"),
   ("warpevo-train", ["-m", "strategy=paired,third"], "unknown strategy 'third'; valid choices: paired, per_behaviour"),
   ("warpevo-train", ["es=cma"], "unknown es 'cma'; valid choices: openai"),
-  ("warpevo-train", ["experiment=paper"], "unknown experiment 'paper'; valid choices: paper_ant, paper_hopper, quickstart"),
+  ("warpevo-train", ["experiment=paper"], "unknown experiment 'paper'; valid choices: large_population, paper_ant, paper_hopper, quickstart"),
   ("warpevo-train", ["es.sigma=0"], "es.sigma=0.0 must be > 0"),
   ("warpevo-train", ["es.sigma=-0.1"], "es.sigma=-0.1 must be > 0"),
   ("warpevo-train", ["es.lr=0"], "es.lr=0.0 must be > 0"),
