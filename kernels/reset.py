@@ -1,7 +1,10 @@
 """Reset: actuated joints uniform(−noise, noise) around qpos0, zero velocity, per-world seeds.
 
-An inactive world (``active_in[w] == 0``) starts finished and parked: a batch masks the worlds it has no
-episode for at the cost of their (contact-free) physics only.
+Only the worlds with ``reset_in[w] != 0`` start a new episode (their accumulators cleared); the others run
+on untouched, so replications can start their generations at different times in one batch. An inactive
+world (``active_in[w] == 0``) starts finished and parked: a batch masks the worlds it has no episode for at
+the cost of their (contact-free) physics only. ``skip_out`` marks the worlds the first observation must not
+touch (not reset, or parked).
 """
 
 import warp as wp
@@ -22,6 +25,7 @@ def reset_worlds(
   joint_qposadr: wp.array(dtype=int),
   park_qpos: wp.array(dtype=float),
   # In:
+  reset_in: wp.array(dtype=int),
   reset_seed_in: wp.array(dtype=int),
   active_in: wp.array(dtype=int),
   # Data out:
@@ -31,15 +35,44 @@ def reset_worlds(
   track_out: wp.array(dtype=wp.vec4),
   done_out: wp.array(dtype=int),
   ndone_out: wp.array(dtype=int),
+  skip_out: wp.array(dtype=int),
+  returns_out: wp.array(dtype=float),
+  term_sums_out: wp.array2d(dtype=float),
+  length_out: wp.array(dtype=int),
+  reason_out: wp.array(dtype=int),
+  feet_contact_out: wp.array2d(dtype=float),
+  obs_sum_out: wp.array2d(dtype=wp.float64),
+  obs_sumsq_out: wp.array2d(dtype=wp.float64),
+  obs_count_out: wp.array(dtype=int),
 ):
-  """The draw for world w depends on reset_seed_in[w] alone, so the host fixes (seed, world, episode)."""
+  """The draw for world w depends on reset_seed_in[w] alone, so the host fixes (seed, world, episode).
+  ndone_out stays the number of finished worlds."""
   w = wp.tid()
+  if reset_in[w] == 0:
+    skip_out[w] = 1
+    return
+  if done_out[w] != 0:
+    wp.atomic_sub(ndone_out, 0, 1)
+  done_out[w] = 0
+  skip_out[w] = 0
+  returns_out[w] = 0.0
+  length_out[w] = 0
+  reason_out[w] = 0
+  obs_count_out[w] = 0
+  for k in range(term_sums_out.shape[1]):
+    term_sums_out[w, k] = 0.0
+  for f in range(feet_contact_out.shape[1]):
+    feet_contact_out[w, f] = 0.0
+  for i in range(obs_sum_out.shape[1]):
+    obs_sum_out[w, i] = wp.float64(0.0)
+    obs_sumsq_out[w, i] = wp.float64(0.0)
   for i in range(qvel_out.shape[1]):
     qvel_out[w, i] = 0.0
   if active_in[w] == 0:
     for i in range(qpos_out.shape[1]):
       qpos_out[w, i] = park_qpos[i]
     done_out[w] = 1
+    skip_out[w] = 1
     wp.atomic_add(ndone_out, 0, 1)
     return
   rng = wp.rand_init(reset_seed_in[w])

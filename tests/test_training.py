@@ -50,6 +50,30 @@ def test_batched_replication_equals_solo_run(strategy):
   assert batched.reps[1].summary() | {"wall_time": 0} == solo.reps[0].summary() | {"wall_time": 0}
 
 
+def test_replications_advance_at_their_own_pace():
+  """With episodes longer than check_every, slots finish at different chunks: a replication starts its next
+  generation while others are still running — and each still ends exactly as its solo run."""
+  cfg = small(replications=3, seed=5)
+  cfg.env.max_steps, cfg.rollout.check_every = 80, 10
+  t = Trainer(cfg, "cpu")
+  per_step = []
+  hb = []
+  while t.running:
+    done = t.step()
+    per_step.append(sorted(rep.seed for rep, _ in done))
+    hb += [(rep.seed, s["generation"], s["fitness_best"], s["post_fitness"], s["steps"]) for rep, s in done]
+  assert any(0 < len(d) < 3 for d in per_step), per_step  # not in lockstep
+  for k, seed in enumerate((5, 6, 7)):
+    solo_cfg = small(replications=1, seed=seed)
+    solo_cfg.env.max_steps, solo_cfg.rollout.check_every = 80, 10
+    solo = Trainer(solo_cfg, "cpu")
+    hs = []
+    while solo.running:
+      hs += [(rep.seed, s["generation"], s["fitness_best"], s["post_fitness"], s["steps"]) for rep, s in solo.step()]
+    assert [h for h in hb if h[0] == seed] == hs
+    np.testing.assert_array_equal(t.reps[k].es.theta, solo.reps[0].es.theta)
+
+
 def test_budget_stops_at_generation_boundary_and_counts_post_steps():
   cfg = small(budget_steps=300)
   cfg.max_generations = None

@@ -128,9 +128,10 @@ def study_config(env_name: str, replications: int, pairs: int, device: str, **es
 
 
 def study(replications: int, device: str, generations: int, env_name: str, pairs: int, steps: int, repeats: int, check_every: int) -> None:
+  """Wall time per generation (per replication) over at least `generations` generations of every
+  replication after the first (which compiles), and where that time goes."""
   case = f"study.{env_name}.R{replications}" + ("" if pairs == 20 else f".pairs{pairs}") + f".k{check_every}"
   cfg = study_config(env_name, replications, pairs, device)
-  cfg.max_generations = generations + 1
   cfg.rollout.check_every = check_every
   t0 = time.perf_counter()
   tr = Trainer(cfg, device)
@@ -138,11 +139,13 @@ def study(replications: int, device: str, generations: int, env_name: str, pairs
   emit(case, "compile_s", time.perf_counter() - t0)
   wall0, timing0 = dict(tr.wall), dataclasses.replace(tr.rollout.timing)
   t0 = time.perf_counter()
-  steps0 = sum(r.steps for r in tr.reps)
-  for _ in range(generations):
+  steps0, gens0 = sum(r.steps for r in tr.reps), sum(r.generation for r in tr.reps)
+  target = min(r.generation for r in tr.reps) + generations
+  while min(r.generation for r in tr.reps) < target:  # replications keep their own pace
     tr.step()
-  wall = (time.perf_counter() - t0) / generations
-  steps_gen = (sum(r.steps for r in tr.reps) - steps0) / generations / replications
+  gens = (sum(r.generation for r in tr.reps) - gens0) / replications  # per replication, on average
+  wall = (time.perf_counter() - t0) / gens
+  steps_gen = (sum(r.steps for r in tr.reps) - steps0) / gens / replications
   emit(case, "worlds", tr.rollout.nworld)
   emit(case, "s_per_generation", wall)
   emit(case, "steps_per_generation_per_replication", steps_gen)
@@ -151,17 +154,17 @@ def study(replications: int, device: str, generations: int, env_name: str, pairs
   # Where a generation's time goes: host phases from the trainer's and the rollout's clocks; the device
   # stages from each stage's cost at this nworld (timed alone) × the control steps launched.
   t, t0_ = tr.rollout.timing, timing0
-  control_steps = (t.control_steps - t0_.control_steps) / generations
+  control_steps = (t.control_steps - t0_.control_steps) / gens
   cost = stage_costs(tr.rollout, device, steps, repeats)
   parts = {
     "physics": control_steps * cost["physics"],
     "policy": control_steps * (cost["policy"] + cost["obs_stats"]),
     "obs_reward_termination": control_steps * (cost["observe"] + cost["reward"] + cost["terminate"] + cost["feet_contact"]),
   }
-  episodes = (t.episodes - t0_.episodes) / generations
+  episodes = (t.episodes - t0_.episodes) / gens
   parts["launch_and_sync"] = episodes - sum(parts.values())
-  parts["transfer"] = (t.upload - t0_.upload + t.readback - t0_.readback) / generations
-  parts["es_numpy"] = (tr.wall["prepare"] - wall0["prepare"] + tr.wall["consume"] - wall0["consume"]) / generations
+  parts["transfer"] = (t.upload - t0_.upload + t.readback - t0_.readback) / gens
+  parts["es_numpy"] = (tr.wall["prepare"] - wall0["prepare"] + tr.wall["consume"] - wall0["consume"]) / gens
   parts["python_other"] = wall - episodes - parts["transfer"] - parts["es_numpy"]
   emit(case, "control_steps_per_generation", control_steps)
   emit(case, "ms_per_control_step", 1e3 * episodes / control_steps)

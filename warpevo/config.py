@@ -97,8 +97,9 @@ class ESConfig:
 
 @dataclass
 class RolloutConfig:
-  check_every: int = 50
-  """Control steps between checks whether every world has finished (one host sync each)."""
+  check_every: int = 10
+  """Control steps between checks which slots have finished (one host sync each): a replication starts its
+  next generation at the first check after its last episode ends."""
   graph: bool = True
   """Capture the control steps as a graph and replay it (CUDA graph; on the CPU Warp's recorded launches).
   false: launch every kernel from Python each step (slow; for debugging)."""

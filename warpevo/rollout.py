@@ -4,7 +4,8 @@ One control step is ``accumulate_obs → policy (4 launches) → substeps × mjw
 terminate → feet_contact``: Warp launches only, no host sync. ``check_every`` control steps are captured
 once as a graph and replayed — a CUDA graph on the GPU, Warp's recorded launch list on the CPU (which
 skips Python's per-launch cost: ~16× faster at 45 Hopper worlds, same results bit for bit); between
-replays the host reads one integer (how many worlds are done) and stops once all are.
+replays the host reads which worlds are done. ``evaluate`` runs one batch until all are; the trainer
+instead restarts a finished slot of worlds (``start``) while the others run on.
 """
 
 from __future__ import annotations
@@ -173,6 +174,8 @@ class Rollout:
       self.lengths = wp.zeros(n, dtype=i32)
       self.reasons = wp.zeros(n, dtype=i32)
       self.done = wp.zeros(n, dtype=i32)
+      self.reset_mask = wp.zeros(n, dtype=i32)
+      self.skip = wp.zeros(n, dtype=i32)
       self.ndone = wp.zeros(1, dtype=i32)
       self.obs_sum = wp.zeros((n, L.nobs), dtype=f64)
       self.obs_sumsq = wp.zeros((n, L.nobs), dtype=f64)
@@ -198,15 +201,11 @@ class Rollout:
     wp.launch(kernel, dim=dim, inputs=inputs, device=self.device)
 
   def _reset(self) -> None:
-    L, env, n = self.layout, self.env, self.nworld
-    mjw.reset_data(self.m, self.d)
-    for a in (self.returns, self.term_sums, self.lengths, self.reasons, self.done, self.ndone, self.feet):
-      a.zero_()
-    for a in (self.obs_sum, self.obs_sumsq, self.obs_count):
-      a.zero_()
+    L, env = self.layout, self.env
+    mjw.reset_data(self.m, self.d, reset=self.reset_mask)
     self._launch(
       reset.reset_worlds,
-      n,
+      self.nworld,
       [
         env.root_kind,
         self.root_offset,
@@ -216,6 +215,7 @@ class Rollout:
         self.qpos0,
         self.joint_qposadr,
         self.park_qpos,
+        self.reset_mask,
         self.reset_seed,
         self.active,
         self.d.qpos,
@@ -223,11 +223,21 @@ class Rollout:
         self.track,
         self.done,
         self.ndone,
+        self.skip,
+        self.returns,
+        self.term_sums,
+        self.lengths,
+        self.reasons,
+        self.feet,
+        self.obs_sum,
+        self.obs_sumsq,
+        self.obs_count,
       ],
     )
-    self._observe()
+    self._observe(self.skip)
 
-  def _observe(self) -> None:
+  def _observe(self, skip: wp.array | None = None) -> None:
+    """Observes every world not done (or, after a reset, not marked in skip)."""
     L, env = self.layout, self.env
     self._launch(
       observation.observe,
@@ -246,7 +256,7 @@ class Rollout:
         self.d.qvel,
         self.feet,
         self.behaviour,
-        self.done,
+        self.done if skip is None else skip,
         self.obs,
       ],
     )
@@ -372,11 +382,56 @@ class Rollout:
 
   # -- the public call ----------------------------------------------------------------------------
   def reset(self, *args, **kwargs) -> None:
-    """Uploads the inputs of one batch of episodes (arguments as ``upload``) and resets every world to
-    its first observation."""
+    """Uploads the inputs of one batch of episodes (arguments as ``upload``) and starts an episode in
+    every world."""
     self.upload(*args, **kwargs)
+    self.start()
+
+  def start(self, worlds: np.ndarray | None = None) -> None:
+    """Starts a new episode, with the inputs uploaded last, in the worlds marked in ``worlds`` ((nworld,)
+    bool; all when None); the other worlds' episodes go on untouched."""
+    t0 = time.perf_counter()
+    if worlds is None:
+      self.reset_mask.fill_(1)
+    else:
+      self.reset_mask.assign(np.asarray(worlds, dtype=np.int32))
     with wp.ScopedDevice(self.device):
       self._reset()
+    self.timing.episodes += time.perf_counter() - t0
+
+  def advance(self) -> int:
+    """Runs ``check_every`` control steps of every world (finished worlds stay frozen); returns how many
+    worlds are done."""
+    t0 = time.perf_counter()
+    self._run_chunk()
+    ndone = int(self.ndone.numpy()[0])
+    self.timing.episodes += time.perf_counter() - t0
+    self.timing.control_steps += self.chunk
+    return ndone
+
+  def done_worlds(self) -> np.ndarray:
+    """(nworld,) bool: which worlds' episodes have ended."""
+    t0 = time.perf_counter()
+    done = self.done.numpy() != 0
+    self.timing.readback += time.perf_counter() - t0
+    return done
+
+  def results(self) -> RolloutResult:
+    """The current per-world outcomes (a finished world's are final)."""
+    t0 = time.perf_counter()
+    # Copies: on the CPU .numpy() is a view of memory the next episode overwrites.
+    result = RolloutResult(
+      returns=self.returns.numpy().astype(np.float64),
+      lengths=self.lengths.numpy().copy(),
+      reasons=self.reasons.numpy().copy(),
+      term_sums=self.term_sums.numpy().astype(np.float64),
+      overflow=self.d.overflow.numpy() & OVERFLOW_MASK,
+      obs_sum=self.obs_sum.numpy().copy(),
+      obs_sumsq=self.obs_sumsq.numpy().copy(),
+      obs_count=self.obs_count.numpy().copy(),
+    )
+    self.timing.readback += time.perf_counter() - t0
+    return result
 
   def upload(
     self,
@@ -393,6 +448,7 @@ class Rollout:
   ) -> None:
     """Copies one batch's inputs to the device. params (nworld, nparam); behaviour, reset_seed,
     noise_seed, world_group, collect, active (nworld,); norm_mean/std (ngroup, nobs), identity when None."""
+    t0 = time.perf_counter()
     n, L = self.nworld, self.layout
     if params.shape != (n, self.net.nparam):
       raise ValueError(f"params has shape {params.shape}; expected {(n, self.net.nparam)}")
@@ -409,43 +465,18 @@ class Rollout:
     self.active.assign(np.ones(n, np.int32) if active is None else np.asarray(active, dtype=np.int32))
     self.norm_mean.assign(np.zeros((self.ngroup, L.nobs), np.float32) if norm_mean is None else norm_mean.astype(np.float32))
     self.norm_std.assign(np.ones((self.ngroup, L.nobs), np.float32) if norm_std is None else norm_std.astype(np.float32))
+    self.timing.upload += time.perf_counter() - t0
 
   def evaluate(self, *args, trajectory: Trajectory | None = None, **kwargs) -> RolloutResult:
-    """Runs one episode in every active world (arguments as ``upload``). Inactive worlds report length 0
-    and return 0. With a ``trajectory``, the steps run eagerly and are recorded into it (for replay and
-    analysis: one host copy per step)."""
-    t_start = time.perf_counter()
-    self.upload(*args, **kwargs)
-    t_uploaded = time.perf_counter()
-    with wp.ScopedDevice(self.device):
-      self._reset()
-    n = self.nworld
-    steps = 0
-    while steps < self.env_cfg.max_steps:
-      if trajectory is None:
-        self._run_chunk()
-        steps += self.chunk
-      else:
-        with wp.ScopedDevice(self.device):
+    """Runs one episode in every active world (arguments as ``upload``) until all are done. Inactive worlds
+    report length 0 and return 0. With a ``trajectory``, the steps run eagerly and are recorded into it (for
+    replay and analysis: one host copy per step)."""
+    self.reset(*args, **kwargs)
+    if trajectory is None:
+      while self.advance() < self.nworld:
+        pass
+    else:
+      with wp.ScopedDevice(self.device):
+        while int(self.ndone.numpy()[0]) < self.nworld:
           self.control_step(trajectory)
-        steps += 1
-      if int(self.ndone.numpy()[0]) >= n:
-        break
-    t_done = time.perf_counter()
-    # Copies: on the CPU .numpy() is a view of memory the next evaluate() overwrites.
-    result = RolloutResult(
-      returns=self.returns.numpy().astype(np.float64),
-      lengths=self.lengths.numpy().copy(),
-      reasons=self.reasons.numpy().copy(),
-      term_sums=self.term_sums.numpy().astype(np.float64),
-      overflow=self.d.overflow.numpy() & OVERFLOW_MASK,
-      obs_sum=self.obs_sum.numpy().copy(),
-      obs_sumsq=self.obs_sumsq.numpy().copy(),
-      obs_count=self.obs_count.numpy().copy(),
-    )
-    t = self.timing
-    t.upload += t_uploaded - t_start
-    t.episodes += t_done - t_uploaded
-    t.readback += time.perf_counter() - t_done
-    t.control_steps += steps
-    return result
+    return self.results()

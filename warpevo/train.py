@@ -47,8 +47,9 @@ def versions(device: str) -> dict:
 
 
 def _progress(gen_stats: list, cfg: Config, started: float) -> str:
-  """One line per batch: generation, steps against the budget, mean best and best post-evaluation fitness
-  over the replications, seconds per generation and the ETA (budget or generation limit, whichever is nearer)."""
+  """One line per step: generation, steps against the budget, mean best and best post-evaluation fitness
+  over the replications that completed a generation in it, their seconds per generation and the ETA (budget
+  or generation limit, whichever is nearer)."""
   steps = np.array([s["steps"] for _, s in gen_stats], float)
   post = np.array([np.nan if s["best_post_fitness"] in (None, -np.inf) else s["best_post_fitness"] for _, s in gen_stats], float)
   best = np.array([s["best_fitness"] for _, s in gen_stats], float)
@@ -65,7 +66,7 @@ def _progress(gen_stats: list, cfg: Config, started: float) -> str:
     if failed
     else ""
   )
-  return f"gen {gen:5d} | steps {_si(steps.mean())}/{_si(cfg.budget_steps)} | best {np.nanmean(best):9.2f} | best post {post_s} | {gen_stats[0][1]['wall']['rollout']:6.3f} s/gen | ETA {eta:6.0f} s{bad}"
+  return f"gen {gen:5d} | steps {_si(steps.mean())}/{_si(cfg.budget_steps)} | best {np.nanmean(best):9.2f} | best post {post_s} | {np.mean([s['wall']['generation'] for _, s in gen_stats]):6.3f} s/gen | ETA {eta:6.0f} s{bad}"
 
 
 def _si(x: float) -> str:

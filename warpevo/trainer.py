@@ -3,9 +3,12 @@
 Each replication owns a slot of W worlds: its 2·pairs + 1 individuals (candidates, then the centroid) ×
 the strategy's episodes, then ``post_episodes`` worlds for the post-evaluation. The post-evaluation of the
 individual chosen at generation g (the better of centroid and best candidate) feeds only the best-so-far
-records, so it runs in the batch of generation g + 1: one sequential rollout per generation. A finished
-replication's worlds stay masked (inactive) while the others go on; after the last generation one batch
-runs the post-evaluations still pending.
+records, so it runs in the slot with generation g + 1: one sequential rollout per generation. The
+replications do not wait for each other: as soon as every episode of a slot has ended (checked every
+``rollout.check_every`` control steps) that replication takes its ES step and starts its next generation
+in its slot while the other slots run on — each replication's pace is set by its own longest episode, not
+by the batch's. A replication that has stopped keeps its slot idle; its last post-evaluation runs alone
+in its slot.
 
 Seeds: replication k uses seed + k for everything it draws (initial θ, noise, behaviours, episode seeds);
 its post-evaluations use fixed initial conditions drawn from seed + k + 100000.
@@ -29,6 +32,13 @@ from .rollout import REASONS, EnvLayout, Rollout, RolloutResult, Trajectory
 from .strategies import get_strategy
 
 POST_SEED_OFFSET = 100000
+
+
+def _args(x: dict[str, np.ndarray]) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+  """A batch's inputs in the order of Rollout.upload's arguments."""
+  return (x["params"], x["behaviour"], x["reset_seed"], x["noise_seed"], x["world_group"], x["norm_mean"], x["norm_std"], x["collect"], x["active"])
+
+
 _SEED_MAX = 2**31 - 1
 
 
@@ -145,6 +155,8 @@ class Trainer:
     self.reps = [Replication(k, cfg.seed + k, cfg, self.net) for k in range(self.R)]
     # Host seconds per phase of step(), summed: ES ask + batch inputs, the rollout, ES tell + statistics.
     self.wall = {"prepare": 0.0, "evaluate": 0.0, "consume": 0.0}
+    self.x = self._inputs([Batch(None, r.norm.mean, r.norm.std, None) for r in self.reps])  # the slots' inputs
+    self.in_flight: list[Batch | None] = [None] * self.R  # what each slot is running
 
   # -- one generation ------------------------------------------------------------------------------
   def _prepare(self, rep: Replication) -> Batch:
@@ -157,7 +169,7 @@ class Trainer:
     return Batch(Proposal(eps, behaviours, individuals), mean, std, rep.pending)
 
   def _inputs(self, batches: list[Batch]) -> dict[str, np.ndarray]:
-    n, W, E = self.R * self.slot, self.slot, self.strategy.episodes
+    n, W = self.R * self.slot, self.slot
     x: dict[str, np.ndarray] = {
       "params": np.zeros((n, self.net.nparam)),
       "behaviour": np.zeros(n, np.int32),
@@ -169,25 +181,33 @@ class Trainer:
       "norm_mean": np.stack([b.norm_mean for b in batches]),
       "norm_std": np.stack([b.norm_std for b in batches]),
     }
-    for k, (rep, b) in enumerate(zip(self.reps, batches)):
-      lo, mid, hi = k * W, k * W + self.ntrain, (k + 1) * W
-      if b.proposal is not None:
-        x["params"][lo:mid] = np.repeat(b.proposal.individuals, E, axis=0)
-        x["behaviour"][lo:mid] = b.proposal.behaviours.ravel()
-        x["reset_seed"][lo:mid] = rep.rng.integers(_SEED_MAX, size=self.ntrain)
-        x["noise_seed"][lo:mid] = rep.rng.integers(_SEED_MAX, size=self.ntrain)
-        if self.cfg.es.normalizer_all:
-          x["collect"][lo:mid] = 1
-        else:
-          x["collect"][lo:mid] = rep.rng.random(self.ntrain) < self.cfg.es.normalizer_fraction
-        x["active"][lo:mid] = 1
-      if b.post is not None:
-        x["params"][mid:hi] = b.post.theta
-        x["behaviour"][mid:hi] = self.strategy.post_behaviours()
-        x["reset_seed"][mid:hi] = rep.post_reset_seed
-        x["noise_seed"][mid:hi] = rep.post_noise_seed
-        x["active"][mid:hi] = 1
+    for rep, b in zip(self.reps, batches):
+      self._fill(x, rep, b)
     return x
+
+  def _fill(self, x: dict[str, np.ndarray], rep: Replication, b: Batch) -> None:
+    """Writes replication rep's slot of the inputs x for batch b (draws its episode seeds)."""
+    W, E, k = self.slot, self.strategy.episodes, rep.index
+    lo, mid, hi = k * W, k * W + self.ntrain, (k + 1) * W
+    for key in ("params", "behaviour", "reset_seed", "noise_seed", "collect", "active"):
+      x[key][lo:hi] = 0
+    x["norm_mean"][k], x["norm_std"][k] = b.norm_mean, b.norm_std
+    if b.proposal is not None:
+      x["params"][lo:mid] = np.repeat(b.proposal.individuals, E, axis=0)
+      x["behaviour"][lo:mid] = b.proposal.behaviours.ravel()
+      x["reset_seed"][lo:mid] = rep.rng.integers(_SEED_MAX, size=self.ntrain)
+      x["noise_seed"][lo:mid] = rep.rng.integers(_SEED_MAX, size=self.ntrain)
+      if self.cfg.es.normalizer_all:
+        x["collect"][lo:mid] = 1
+      else:
+        x["collect"][lo:mid] = rep.rng.random(self.ntrain) < self.cfg.es.normalizer_fraction
+      x["active"][lo:mid] = 1
+    if b.post is not None:
+      x["params"][mid:hi] = b.post.theta
+      x["behaviour"][mid:hi] = self.strategy.post_behaviours()
+      x["reset_seed"][mid:hi] = rep.post_reset_seed
+      x["noise_seed"][mid:hi] = rep.post_noise_seed
+      x["active"][mid:hi] = 1
 
   def _consume(self, rep: Replication, b: Batch, res: RolloutResult, x: dict, wall_rollout: float) -> dict | None:
     t0 = time.perf_counter()
@@ -227,7 +247,7 @@ class Trainer:
     behaviours = p.behaviours.ravel()
     train_returns = returns[lo:mid]
     reasons = res.reasons[lo:mid]
-    rep.wall_time = time.perf_counter() - rep.started
+    previous, rep.wall_time = rep.wall_time, time.perf_counter() - rep.started
     stats = {
       "generation": rep.generation,
       "steps": rep.steps,
@@ -244,34 +264,55 @@ class Trainer:
       "length_mean": float(res.lengths[lo:mid].mean()),
       "reasons": {name: int(np.sum(reasons == i)) for i, name in enumerate(REASONS) if i > 0},
       "failed": int(res.failed[lo:mid].sum()),
-      "wall": {"rollout": wall_rollout, "es": time.perf_counter() - t0, "total": rep.wall_time},
+      "wall": {"generation": rep.wall_time - previous, "rollout": wall_rollout, "es": time.perf_counter() - t0, "total": rep.wall_time},
     }
     return stats
 
   def _evaluate(self, x: dict[str, np.ndarray], trajectory: Trajectory | None = None) -> RolloutResult:
-    keys = ("params", "behaviour", "reset_seed", "noise_seed", "world_group", "norm_mean", "norm_std", "collect", "active")
-    return self.rollout.evaluate(*(x[k] for k in keys), action_noise=self.cfg.network.action_noise, trajectory=trajectory)
+    return self.rollout.evaluate(*_args(x), action_noise=self.cfg.network.action_noise, trajectory=trajectory)
+
+  def _upload(self, x: dict[str, np.ndarray]) -> None:
+    self.rollout.upload(*_args(x), action_noise=self.cfg.network.action_noise)
 
   def step(self) -> list[tuple[Replication, dict]]:
-    """One batch: every active replication's generation (and/or pending post-evaluation); returns the
-    statistics of each replication that completed a generation in it."""
+    """Starts the next generation (and/or pending post-evaluation) of every active replication whose slot
+    is free, runs the batch until at least one slot has finished, and takes those replications' ES steps;
+    returns the statistics of each replication that completed a generation."""
     t0 = time.perf_counter()
-    batches = [self._prepare(r) if r.active else Batch(None, r.norm.mean, r.norm.std, None) for r in self.reps]
-    x = self._inputs(batches)
+    fresh = [r for r in self.reps if r.active and self.in_flight[r.index] is None]
+    for rep in fresh:
+      b = self._prepare(rep)
+      self.in_flight[rep.index] = b
+      self._fill(self.x, rep, b)
     t1 = time.perf_counter()
-    res = self._evaluate(x)
+    if fresh:
+      self._upload(self.x)
+      starting = np.zeros(self.rollout.nworld, bool)
+      for rep in fresh:
+        starting[rep.index * self.slot : (rep.index + 1) * self.slot] = True
+      self.rollout.start(starting)
+    busy = [k for k, b in enumerate(self.in_flight) if b is not None]
+    if not busy:
+      return []
+    finished: list[int] = []
+    while not finished:
+      self.rollout.advance()
+      done = self.rollout.done_worlds().reshape(self.R, self.slot)
+      finished = [k for k in busy if done[k].all()]
+    res = self.rollout.results()
     t2 = time.perf_counter()
-    done = []
-    for rep, b in zip(self.reps, batches):
-      if b.proposal is None and b.post is None:
-        continue
-      stats = self._consume(rep, b, res, x, t2 - t1)
+    out = []
+    for k in finished:
+      batch = self.in_flight[k]
+      self.in_flight[k] = None
+      assert batch is not None
+      stats = self._consume(self.reps[k], batch, res, self.x, t2 - t1)
       if stats is not None:
-        done.append((rep, stats))
+        out.append((self.reps[k], stats))
     self.wall["prepare"] += t1 - t0
     self.wall["evaluate"] += t2 - t1
     self.wall["consume"] += time.perf_counter() - t2
-    return done
+    return out
 
   def best_episodes(self) -> dict[int, list[dict]]:
     """Per replication with a post-evaluated policy: one recorded episode per behaviour of its best

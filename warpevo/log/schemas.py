@@ -52,7 +52,10 @@ CHANNELS: dict[str, dict] = {
       "length_mean": _NUMBER,
       "reasons": {"type": "object", "description": "training episodes by termination reason"},
       "failed": {"type": "integer", "description": "episodes with non-finite state or a buffer overflow"},
-      "wall": {"type": "object", "description": "seconds per stage: rollout (the batch, shared), es, total"},
+      "wall": {
+        "type": "object",
+        "description": "seconds: generation (since this replication's previous one ended), rollout (this step's batch, shared), es, total",
+      },
     },
   },
   "/checkpoint": {
