@@ -445,9 +445,12 @@ class Rollout:
     collect: np.ndarray | None = None,
     active: np.ndarray | None = None,
     action_noise: float = 0.0,
+    columns: list[slice] | None = None,
   ) -> None:
     """Copies one batch's inputs to the device. params (nworld, nparam); behaviour, reset_seed,
-    noise_seed, world_group, collect, active (nworld,); norm_mean/std (ngroup, nobs), identity when None."""
+    noise_seed, world_group, collect, active (nworld,); norm_mean/std (ngroup, nobs), identity when None.
+    With ``columns`` (slices of worlds) only those worlds' parameters are copied: the parameters are the
+    bulk of the upload (nworld × nparam), the rest is a few numbers per world."""
     t0 = time.perf_counter()
     n, L = self.nworld, self.layout
     if params.shape != (n, self.net.nparam):
@@ -456,7 +459,11 @@ class Rollout:
       self._graph = None  # the noise std is baked into the captured launches
     self.noise_std = float(action_noise)
     zeros = np.zeros(n, dtype=np.int32)
-    self.params.assign(np.ascontiguousarray(params.T, dtype=np.float32))
+    if columns is None:
+      self.params.assign(np.ascontiguousarray(params.T, dtype=np.float32))
+    else:
+      for worlds in columns:
+        self.params[:, worlds].assign(np.ascontiguousarray(params[worlds].T, dtype=np.float32))
     self.behaviour.assign(np.asarray(behaviour, dtype=np.int32))
     self.reset_seed.assign(np.asarray(reset_seed, dtype=np.int32))
     self.noise_seed.assign(np.asarray(noise_seed, dtype=np.int32))

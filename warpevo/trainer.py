@@ -271,8 +271,8 @@ class Trainer:
   def _evaluate(self, x: dict[str, np.ndarray], trajectory: Trajectory | None = None) -> RolloutResult:
     return self.rollout.evaluate(*_args(x), action_noise=self.cfg.network.action_noise, trajectory=trajectory)
 
-  def _upload(self, x: dict[str, np.ndarray]) -> None:
-    self.rollout.upload(*_args(x), action_noise=self.cfg.network.action_noise)
+  def _upload(self, x: dict[str, np.ndarray], columns: list[slice]) -> None:
+    self.rollout.upload(*_args(x), action_noise=self.cfg.network.action_noise, columns=columns)
 
   def step(self) -> list[tuple[Replication, dict]]:
     """Starts the next generation (and/or pending post-evaluation) of every active replication whose slot
@@ -286,10 +286,11 @@ class Trainer:
       self._fill(self.x, rep, b)
     t1 = time.perf_counter()
     if fresh:
-      self._upload(self.x)
+      slots = [slice(rep.index * self.slot, (rep.index + 1) * self.slot) for rep in fresh]
+      self._upload(self.x, slots)
       starting = np.zeros(self.rollout.nworld, bool)
-      for rep in fresh:
-        starting[rep.index * self.slot : (rep.index + 1) * self.slot] = True
+      for worlds in slots:
+        starting[worlds] = True
       self.rollout.start(starting)
     busy = [k for k, b in enumerate(self.in_flight) if b is not None]
     if not busy:
