@@ -63,3 +63,13 @@ def test_multirun_writes_every_job(tmp_path):
     summary = json.loads((tmp_path / "sweep" / job / "summary.json").read_text())
     assert summary["replications"][0]["generations"] == 1
   assert not (tmp_path / "runs").exists()
+
+
+def test_progress_prints_one_line_per_generation_of_the_slowest_replication(tmp_path, capsys):
+  """Replications keep their own pace, yet the progress shows one line per generation (when the slowest
+  replication still training completes one), numbered 1, 2, 3."""
+  cfg = config(["replications=3", "max_generations=3", "es.pairs=2", "env.max_steps=80", "rollout.check_every=10", "device=cpu"])
+  run(cfg, str(tmp_path))
+  lines = [line for line in capsys.readouterr().out.splitlines() if line.startswith("gen ")]
+  assert [int(line.split("|")[0].split()[1]) for line in lines] == [1, 2, 3], lines
+  assert all("s/gen" in line and "ETA" in line for line in lines)

@@ -172,16 +172,23 @@ def run(cfg: Config, out_dir: str, records: dict | None = None, job: int = 0) ->
       f"warpevo: {cfg.env.name} {cfg.network.type} {cfg.strategy.name} × {cfg.replications} on {info['device_name']} ({device}), {trainer.rollout.nworld} worlds → {out_dir}{resumed}",
       flush=True,
     )
+  # Replications keep their own pace, so a step completes the generations of some of them: one progress
+  # line each time the slowest replication still training completes one, from every replication's latest.
+  latest: dict[int, tuple] = {}
+  shown: float = 0.0
   while trainer.running:
     done = trainer.step()
     for rep, stats in done:
+      latest[rep.index] = (rep, stats)
       log = logs[rep.index]
       log.write("/generation", stats)
       if rep.generation % cfg.checkpoint_every == 0 or not rep.training:
         log.write("/checkpoint", checkpoint.to_message(rep))
       log.flush()
-    if done and not cfg.quiet:
-      print(_progress(done, cfg, started), flush=True)
+    slowest = min((r.generation for r in trainer.reps if r.training), default=None)
+    if done and not cfg.quiet and (slowest is None or slowest > shown):
+      print(_progress(list(latest.values()), cfg, started), flush=True)
+      shown = np.inf if slowest is None else slowest
   episodes = trainer.best_episodes()
   start_ns = time.time_ns()
   for rep in trainer.reps:
