@@ -64,6 +64,26 @@ def test_sigkill_and_resume_is_bit_identical(uninterrupted, tmp_path):
   assert json.loads((d / "summary.json").read_text())["replications"][1]["generations"] == 7
 
 
+def test_wall_limit_stops_cleanly_and_resume_continues_exactly(uninterrupted, tmp_path):
+  """wall_limit: no new generation starts once it is reached; the running ones finish, every replication is
+  checkpointed, the run is left unfinished. Resumed (twice: once still limited, once without a limit) it ends
+  as the uninterrupted run."""
+  d = tmp_path / "limited"
+  p = subprocess.run(
+    [sys.executable, "-m", "warpevo", *ARGS, "wall_limit=1e-9", "quiet=false", f"hydra.run.dir={d}"], capture_output=True, text=True, timeout=600
+  )
+  assert p.returncode == 0, p.stderr
+  assert f"wall_limit=1e-09 s reached at generations 1–1; continue with resume={d}" in p.stdout
+  assert not (d / "summary.json").exists()
+  records = resume.load(str(d))
+  assert [r.checkpoints[-1]["generation"] for r in records.values()] == [1, 1]
+  run(resume.resolve(records, [], False), str(d), records)  # the logged limit holds: one more generation
+  records = resume.load(str(d))
+  assert [len(r.generations) for r in records.values()] == [2, 2] and not (d / "summary.json").exists()
+  run(resume.resolve(records, ["wall_limit=null"], False), str(d), records)
+  assert final(uninterrupted) == final(d)
+
+
 def test_resume_refuses_changes_and_bad_dirs(uninterrupted, tmp_path):
   with pytest.raises(UsageError, match="already finished"):
     check_overrides([f"resume={uninterrupted}"])

@@ -23,6 +23,7 @@ CASES: list[tuple[str, list[str], str]] = [
   ("warpevo-train", ["budget_steps=-5"], "budget_steps=-5 must be > 0"),
   ("warpevo-train", ["replications=0"], "replications=0 must be > 0"),
   ("warpevo-train", ["max_generations=0"], "max_generations=0 must be > 0"),
+  ("warpevo-train", ["wall_limit=0"], "wall_limit=0.0 must be > 0"),
   ("warpevo-train", ["es.beta1=1"], "es.beta1=1.0, es.beta2=0.999 must be in [0, 1)"),
   ("warpevo-train", ["es.normalizer_fraction=1.5"], "es.normalizer_fraction=1.5 must be in (0, 1]"),
   ("warpevo-train", ["es.pairs=abc"], "Error merging override es.pairs=abc: Value 'abc' of type 'str' could not be converted to Integer"),

@@ -123,6 +123,11 @@ class Config:
   """Stop at the first generation boundary past this many live episode steps (per replication)."""
   max_generations: int | None = None
   """Also stop after this many generations."""
+  wall_limit: float | None = None
+  """Seconds of training (from the first generation's start, after building the batch) after which no
+  replication starts another generation: the running ones finish,
+  every replication is checkpointed and the run exits unfinished (no summary.json); ``resume=RUN_DIR``
+  continues it exactly. For jobs with a time limit (a 10-minute device call, a SLURM slot)."""
   quiet: bool = False
   """No per-generation progress lines."""
   checkpoint_every: int = 10
@@ -177,6 +182,7 @@ def validate(cfg: Config) -> None:
   for key, value in positive.items():
     _check(value > 0, f"{key}={value} must be > 0")
   _check(cfg.max_generations is None or cfg.max_generations > 0, f"max_generations={cfg.max_generations} must be > 0")
+  _check(cfg.wall_limit is None or cfg.wall_limit > 0, f"wall_limit={cfg.wall_limit} must be > 0")
   _check(0 <= cfg.es.beta1 < 1 and 0 <= cfg.es.beta2 < 1, f"es.beta1={cfg.es.beta1}, es.beta2={cfg.es.beta2} must be in [0, 1)")
   _check(0 < cfg.es.normalizer_fraction <= 1, f"es.normalizer_fraction={cfg.es.normalizer_fraction} must be in (0, 1]")
   _check(cfg.es.weight_decay >= 0, f"es.weight_decay={cfg.es.weight_decay} must be >= 0")

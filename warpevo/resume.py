@@ -26,6 +26,7 @@ RESUMABLE = {
   "rollout.graph",
   "budget_steps",
   "max_generations",
+  "wall_limit",
   "resume",
   "resume_force",
   "auto_resume",

@@ -176,19 +176,26 @@ def run(cfg: Config, out_dir: str, records: dict | None = None, job: int = 0) ->
   # line each time the slowest replication still training completes one, from every replication's latest.
   latest: dict[int, tuple] = {}
   shown: float = 0.0
+  checkpointed = {rep.index: rep.generation if records is not None else -1 for rep in trainer.reps}
+  training_started = time.perf_counter()
   while trainer.running:
     done = trainer.step()
+    if cfg.wall_limit is not None and time.perf_counter() - training_started >= cfg.wall_limit:
+      trainer.draining = True
     for rep, stats in done:
       latest[rep.index] = (rep, stats)
       log = logs[rep.index]
       log.write("/generation", stats)
       if rep.generation % cfg.checkpoint_every == 0 or not rep.training:
         log.write("/checkpoint", checkpoint.to_message(rep))
+        checkpointed[rep.index] = rep.generation
       log.flush()
     slowest = min((r.generation for r in trainer.reps if r.training), default=None)
     if done and not cfg.quiet and (slowest is None or slowest > shown):
       print(_progress(list(latest.values()), cfg, started), flush=True)
       shown = np.inf if slowest is None else slowest
+  if trainer.draining and any(rep.active for rep in trainer.reps):
+    return _stop_unfinished(trainer, logs, checkpointed, cfg, out_dir)
   episodes = trainer.best_episodes()
   start_ns = time.time_ns()
   for rep in trainer.reps:
@@ -212,6 +219,19 @@ def run(cfg: Config, out_dir: str, records: dict | None = None, job: int = 0) ->
         flush=True,
       )
   return summaries
+
+
+def _stop_unfinished(trainer, logs: dict, checkpointed: dict[int, int], cfg: Config, out_dir: str) -> list[dict]:
+  """The wall limit was reached: checkpoint every replication at the generation it completed last, close
+  the logs and leave the run unfinished (no summary.json) for resume=RUN_DIR."""
+  for rep in trainer.reps:
+    if checkpointed[rep.index] != rep.generation:
+      logs[rep.index].write("/checkpoint", checkpoint.to_message(rep))
+    logs[rep.index].close()
+  if not cfg.quiet:
+    gens = [rep.generation for rep in trainer.reps]
+    print(f"warpevo: wall_limit={cfg.wall_limit} s reached at generations {min(gens)}–{max(gens)}; continue with resume={out_dir}", flush=True)
+  return [rep.summary() for rep in trainer.reps]
 
 
 register()

@@ -157,6 +157,7 @@ class Trainer:
     self.wall = {"prepare": 0.0, "evaluate": 0.0, "consume": 0.0}
     self.x = self._inputs([Batch(None, r.norm.mean, r.norm.std, None) for r in self.reps])  # the slots' inputs
     self.in_flight: list[Batch | None] = [None] * self.R  # what each slot is running
+    self.draining = False  # set: start nothing new, let the running slots finish (a clean stop)
 
   # -- one generation ------------------------------------------------------------------------------
   def _prepare(self, rep: Replication) -> Batch:
@@ -279,7 +280,7 @@ class Trainer:
     is free, runs the batch until at least one slot has finished, and takes those replications' ES steps;
     returns the statistics of each replication that completed a generation."""
     t0 = time.perf_counter()
-    fresh = [r for r in self.reps if r.active and self.in_flight[r.index] is None]
+    fresh = [] if self.draining else [r for r in self.reps if r.active and self.in_flight[r.index] is None]
     for rep in fresh:
       b = self._prepare(rep)
       self.in_flight[rep.index] = b
@@ -341,6 +342,8 @@ class Trainer:
 
   @property
   def running(self) -> bool:
+    if self.draining:
+      return any(b is not None for b in self.in_flight)
     return any(r.active for r in self.reps)
 
   def run(self) -> list[Replication]:
