@@ -6,7 +6,7 @@ a file that is not MCAP, ``{dir}/cut.mcap`` a log cut after its first bytes."""
 ES_KEYS = (
   "es.beta1, es.beta2, es.epsilon, es.lr, es.name, es.normalizer_all, es.normalizer_fraction, es.normalizer_var_floor, es.pairs, es.sigma, es.weight_decay"
 )
-TOP_KEYS = "auto_resume, budget_steps, checkpoint_every, device, env, es, experiment, max_generations, network, physics, quiet, replications, resume, resume_force, rollout, seed, strategy"
+TOP_KEYS = "auto_resume, budget_steps, checkpoint_every, device, env, es, experiment, max_generations, network, physics, quiet, replications, resume, resume_force, rollout, seed, strategy, wall_limit"
 
 # (program, arguments, the error line after "<program>: error: ")
 CASES: list[tuple[str, list[str], str]] = [

@@ -40,21 +40,23 @@ def emit(case: str, metric: str, value: float) -> None:
   print(f"{case}.{metric} {value:.6g}", flush=True)
 
 
-def _timed_graph(fn, device: str, steps: int, repeats: int) -> float:
-  """Seconds per call of fn, captured as one graph of `steps` calls (as the rollout runs them)."""
+def _timed_graph(fn, device: str, steps: int, repeats: int, before=None) -> float:
+  """Seconds per call of fn, captured as one graph of `steps` calls (as the rollout runs them); `before`
+  runs untimed (eagerly) ahead of every replay."""
   with wp.ScopedDevice(device):
     with wp.ScopedCapture() as cap:
       for _ in range(steps):
         fn()
-    run = lambda: wp.capture_launch(cap.graph)  # noqa: E731
-    run()
-    wp.synchronize_device(device)
     best = np.inf
-    for _ in range(repeats):
-      t0 = time.perf_counter()
-      run()
+    for i in range(repeats + 1):  # the first replay warms up
+      if before is not None:
+        before()
       wp.synchronize_device(device)
-      best = min(best, time.perf_counter() - t0)
+      t0 = time.perf_counter()
+      wp.capture_launch(cap.graph)
+      wp.synchronize_device(device)
+      if i > 0:
+        best = min(best, time.perf_counter() - t0)
   return best / steps
 
 
@@ -87,22 +89,21 @@ def throughput(env_name: str, nworld: int, device: str, steps: int, repeats: int
     wp.synchronize_device(device)
   emit(case, "compile_s", time.perf_counter() - t0)
 
-  # Both timed graphs start each replay from the same reset states. The rollout runs its control steps;
-  # raw MJWarp runs substeps × mjw.step per control step with the rollout's recorded controls copied in:
-  # the same trajectories (the same contacts and solver iterations), without warpevo's kernels.
+  # Both timed graphs start each replay from the same reset states (reset untimed). The rollout runs its
+  # control steps; raw MJWarp runs substeps × mjw.step per control step with the rollout's recorded
+  # controls copied in: the same trajectories (the same contacts and solver iterations), without
+  # warpevo's kernels.
   def rollout_steps():
-    r._reset()
     for _ in range(steps):
       r.control_step()
 
   def raw_steps():
-    r._reset()
     for t in range(steps):
       wp.copy(r.d.ctrl, ctrl_log[t])
       r._physics()
 
-  sec_rollout = _timed_graph(rollout_steps, device, 1, repeats) / steps
-  sec_raw = _timed_graph(raw_steps, device, 1, repeats) / steps
+  sec_rollout = _timed_graph(rollout_steps, device, 1, repeats, before=r.start) / steps
+  sec_raw = _timed_graph(raw_steps, device, 1, repeats, before=r.start) / steps
   emit(case, "raw_control_steps_per_s", nworld / sec_raw)
   emit(case, "raw_physics_steps_per_s", nworld * pcfg.substeps / sec_raw)
   emit(case, "rollout_control_steps_per_s", nworld / sec_rollout)
