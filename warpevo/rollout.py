@@ -52,10 +52,11 @@ class RolloutResult:
 
 @dataclasses.dataclass
 class Timing:
-  """Where a rollout's wall time went, summed over evaluate() calls (seconds; host clock)."""
+  """Where a rollout's wall time went, summed over its uploads, starts, advances and readbacks (seconds;
+  host clock)."""
 
   upload: float = 0.0  # host → device: the batch's inputs
-  episodes: float = 0.0  # reset and control steps until every world is done (device work + waits)
+  episodes: float = 0.0  # resets and control steps, each until the host has read which worlds are done
   readback: float = 0.0  # device → host: the results
   control_steps: int = 0  # control steps launched (all worlds at once)
 
