@@ -34,7 +34,6 @@ def reset_worlds(
   # Out:
   track_out: wp.array(dtype=wp.vec4),
   done_out: wp.array(dtype=int),
-  ndone_out: wp.array(dtype=int),
   skip_out: wp.array(dtype=int),
   returns_out: wp.array(dtype=float),
   term_sums_out: wp.array2d(dtype=float),
@@ -45,14 +44,11 @@ def reset_worlds(
   obs_sumsq_out: wp.array2d(dtype=wp.float64),
   obs_count_out: wp.array(dtype=int),
 ):
-  """The draw for world w depends on reset_seed_in[w] alone, so the host fixes (seed, world, episode).
-  ndone_out stays the number of finished worlds."""
+  """The draw for world w depends on reset_seed_in[w] alone, so the host fixes (seed, world, episode)."""
   w = wp.tid()
   if reset_in[w] == 0:
     skip_out[w] = 1
     return
-  if done_out[w] != 0:
-    wp.atomic_sub(ndone_out, 0, 1)
   done_out[w] = 0
   skip_out[w] = 0
   returns_out[w] = 0.0
@@ -73,7 +69,6 @@ def reset_worlds(
       qpos_out[w, i] = park_qpos[i]
     done_out[w] = 1
     skip_out[w] = 1
-    wp.atomic_add(ndone_out, 0, 1)
     return
   rng = wp.rand_init(reset_seed_in[w])
   for i in range(qpos_out.shape[1]):

@@ -39,9 +39,8 @@ def terminate(
   length_out: wp.array(dtype=int),
   reason_out: wp.array(dtype=int),
   done_out: wp.array(dtype=int),
-  ndone_out: wp.array(dtype=int),
 ):
-  """length_out (nworld,) counts live control steps; ndone_out (1,) counts finished worlds."""
+  """length_out (nworld,) counts live control steps."""
   w = wp.tid()
   if done_out[w] != 0:
     return
@@ -70,7 +69,6 @@ def terminate(
     return
   reason_out[w] = reason
   done_out[w] = 1
-  wp.atomic_add(ndone_out, 0, 1)
   for i in range(qpos_out.shape[1]):
     qpos_out[w, i] = park_qpos[i]
   for i in range(qvel_out.shape[1]):

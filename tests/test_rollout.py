@@ -31,7 +31,7 @@ def test_start_restarts_only_the_marked_worlds():
   np.testing.assert_array_equal(r.obs.numpy()[~restart], obs_before[~restart])
   assert np.all(r.feet.numpy()[restart] == 0) and np.all(r.feet.numpy()[~restart] == 0.5)
   r.feet.assign(np.where(restart[:, None], 0.0, restarted_feet).astype(np.float32))
-  while r.advance() < n:
+  while not r.advance().all():
     pass
   mixed = r.results()
   for field in ("returns", "lengths", "reasons", "term_sums", "obs_sum", "obs_sumsq", "obs_count"):
@@ -40,4 +40,4 @@ def test_start_restarts_only_the_marked_worlds():
   fresh = r.evaluate(new_params, s % 2, np.where(s < 3, new_seeds, s), s + 7, collect=collect, action_noise=0.01)
   for field in ("returns", "lengths", "reasons", "term_sums", "obs_sum", "obs_sumsq", "obs_count"):
     np.testing.assert_array_equal(getattr(mixed, field)[restart], getattr(fresh, field)[restart], err_msg=field)
-  assert int(r.ndone.numpy()[0]) == n
+  assert r.done_worlds().all()

@@ -177,7 +177,6 @@ class Rollout:
       self.done = wp.zeros(n, dtype=i32)
       self.reset_mask = wp.zeros(n, dtype=i32)
       self.skip = wp.zeros(n, dtype=i32)
-      self.ndone = wp.zeros(1, dtype=i32)
       self.obs_sum = wp.zeros((n, L.nobs), dtype=f64)
       self.obs_sumsq = wp.zeros((n, L.nobs), dtype=f64)
       self.obs_count = wp.zeros(n, dtype=i32)
@@ -223,7 +222,6 @@ class Rollout:
         self.d.qvel,
         self.track,
         self.done,
-        self.ndone,
         self.skip,
         self.returns,
         self.term_sums,
@@ -323,7 +321,6 @@ class Rollout:
         self.lengths,
         self.reasons,
         self.done,
-        self.ndone,
       ],
     )
 
@@ -400,22 +397,19 @@ class Rollout:
       self._reset()
     self.timing.episodes += time.perf_counter() - t0
 
-  def advance(self) -> int:
-    """Runs ``check_every`` control steps of every world (finished worlds stay frozen); returns how many
-    worlds are done."""
+  def advance(self) -> np.ndarray:
+    """Runs ``check_every`` control steps of every world (finished worlds stay frozen); returns which
+    worlds' episodes have ended ((nworld,) bool: the one read back per check)."""
     t0 = time.perf_counter()
     self._run_chunk()
-    ndone = int(self.ndone.numpy()[0])
+    done = self.done_worlds()
     self.timing.episodes += time.perf_counter() - t0
     self.timing.control_steps += self.chunk
-    return ndone
+    return done
 
   def done_worlds(self) -> np.ndarray:
     """(nworld,) bool: which worlds' episodes have ended."""
-    t0 = time.perf_counter()
-    done = self.done.numpy() != 0
-    self.timing.readback += time.perf_counter() - t0
-    return done
+    return self.done.numpy() != 0
 
   def results(self) -> RolloutResult:
     """The current per-world outcomes (a finished world's are final)."""
@@ -481,10 +475,10 @@ class Rollout:
     replay and analysis: one host copy per step)."""
     self.reset(*args, **kwargs)
     if trajectory is None:
-      while self.advance() < self.nworld:
+      while not self.advance().all():
         pass
     else:
       with wp.ScopedDevice(self.device):
-        while int(self.ndone.numpy()[0]) < self.nworld:
+        while not self.done_worlds().all():
           self.control_step(trajectory)
     return self.results()

@@ -298,8 +298,7 @@ class Trainer:
       return []
     finished: list[int] = []
     while not finished:
-      self.rollout.advance()
-      done = self.rollout.done_worlds().reshape(self.R, self.slot)
+      done = self.rollout.advance().reshape(self.R, self.slot)
       finished = [k for k in busy if done[k].all()]
     res = self.rollout.results()
     t2 = time.perf_counter()
