@@ -155,7 +155,7 @@ class Trainer:
     self.reps = [Replication(k, cfg.seed + k, cfg, self.net) for k in range(self.R)]
     # Host seconds per phase of step(), summed: ES ask + batch inputs, the rollout, ES tell + statistics.
     self.wall = {"prepare": 0.0, "evaluate": 0.0, "consume": 0.0}
-    self.x = self._inputs([Batch(None, r.norm.mean, r.norm.std, None) for r in self.reps])  # the slots' inputs
+    self.x = self._empty_inputs()  # the slots' inputs
     self.in_flight: list[Batch | None] = [None] * self.R  # what each slot is running
     self.draining = False  # set: start nothing new, let the running slots finish (a clean stop)
 
@@ -169,7 +169,8 @@ class Trainer:
     individuals = np.vstack([candidates, rep.es.theta[None]])
     return Batch(Proposal(eps, behaviours, individuals), mean, std, rep.pending)
 
-  def _inputs(self, batches: list[Batch]) -> dict[str, np.ndarray]:
+  def _empty_inputs(self) -> dict[str, np.ndarray]:
+    """Inputs with every world inactive and each replication's current normaliser."""
     n, W = self.R * self.slot, self.slot
     x: dict[str, np.ndarray] = {
       "params": np.zeros((n, self.net.nparam)),
@@ -179,11 +180,9 @@ class Trainer:
       "world_group": np.repeat(np.arange(self.R), W).astype(np.int32),
       "collect": np.zeros(n, np.int32),
       "active": np.zeros(n, np.int32),
-      "norm_mean": np.stack([b.norm_mean for b in batches]),
-      "norm_std": np.stack([b.norm_std for b in batches]),
+      "norm_mean": np.stack([r.norm.mean for r in self.reps]),
+      "norm_std": np.stack([r.norm.std for r in self.reps]),
     }
-    for rep, b in zip(self.reps, batches):
-      self._fill(x, rep, b)
     return x
 
   def _fill(self, x: dict[str, np.ndarray], rep: Replication, b: Batch) -> None:
@@ -210,7 +209,7 @@ class Trainer:
       x["noise_seed"][mid:hi] = rep.post_noise_seed
       x["active"][mid:hi] = 1
 
-  def _consume(self, rep: Replication, b: Batch, res: RolloutResult, x: dict, wall_rollout: float) -> dict | None:
+  def _consume(self, rep: Replication, b: Batch, res: RolloutResult, wall_rollout: float) -> dict | None:
     t0 = time.perf_counter()
     W, k = self.slot, rep.index
     lo, mid, hi = k * W, k * W + self.ntrain, (k + 1) * W
@@ -232,7 +231,7 @@ class Trainer:
     cand = fitness[:-1]
     centroid_f = fitness[-1]
     rep.es = openai.tell(rep.es, p.eps, cand, self.cfg.es)
-    collected = x["collect"][lo:mid].astype(bool)
+    collected = self.x["collect"][lo:mid].astype(bool)
     rep.norm.add(res.obs_sum[lo:mid][collected].sum(0), res.obs_sumsq[lo:mid][collected].sum(0), res.obs_count[lo:mid][collected].sum())
     rep.generation += 1
     best_i = int(np.nanargmax(cand)) if np.isfinite(cand).any() else 0
@@ -307,7 +306,7 @@ class Trainer:
       batch = self.in_flight[k]
       self.in_flight[k] = None
       assert batch is not None
-      stats = self._consume(self.reps[k], batch, res, self.x, t2 - t1)
+      stats = self._consume(self.reps[k], batch, res, t2 - t1)
       if stats is not None:
         out.append((self.reps[k], stats))
     self.wall["prepare"] += t1 - t0
@@ -319,7 +318,7 @@ class Trainer:
     """Per replication with a post-evaluated policy: one recorded episode per behaviour of its best
     post-evaluation policy, on that post-evaluation's first initial conditions (one eager batch)."""
     W = self.slot
-    x = self._inputs([Batch(None, r.norm.mean, r.norm.std, None) for r in self.reps])
+    x = self._empty_inputs()
     worlds = {}
     for rep in self.reps:
       if rep.best_post.theta is None:
