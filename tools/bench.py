@@ -22,6 +22,7 @@ from __future__ import annotations
 
 import argparse
 import dataclasses
+import json
 import time
 
 import numpy as np
@@ -198,8 +199,6 @@ def time_to_fitness(env_name: str, pairs: int, lr: float, seconds: float, device
 
 def plot_curves(curves_json: str, png: str) -> None:
   """Best post-evaluation fitness against wall time, one line per (pairs, lr)."""
-  import json
-
   import matplotlib
 
   matplotlib.use("Agg")
@@ -259,8 +258,6 @@ def main() -> None:
       for lr in a.lr:
         time_to_fitness(a.env[0], pairs, lr, a.seconds, device, a.levels, curves)
     if a.curves:
-      import json
-
       with open(a.curves, "w") as f:
         json.dump({"env": a.env[0], "device": wp.get_device(device).name, "levels": a.levels, "runs": curves}, f)
 
