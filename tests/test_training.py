@@ -18,10 +18,15 @@ def small(strategy="paired", **kw) -> Config:
   return cfg
 
 
-def history(trainer):
+def history(trainer, per_step=None):
+  """Every completed generation as (seed, generation, best, centroid, post, steps); per_step, if given,
+  collects the seeds each step completed."""
   out = []
   while trainer.running:
-    out += [(rep.seed, s["generation"], s["fitness_best"], s["fitness_centroid"], s["post_fitness"], s["steps"]) for rep, s in trainer.step()]
+    done = trainer.step()
+    if per_step is not None:
+      per_step.append(sorted(rep.seed for rep, _ in done))
+    out += [(rep.seed, s["generation"], s["fitness_best"], s["fitness_centroid"], s["post_fitness"], s["steps"]) for rep, s in done]
   return out
 
 
@@ -56,20 +61,14 @@ def test_replications_advance_at_their_own_pace():
   cfg = small(replications=3, seed=5)
   cfg.env.max_steps, cfg.rollout.check_every = 80, 10
   t = Trainer(cfg, "cpu")
-  per_step = []
-  hb = []
-  while t.running:
-    done = t.step()
-    per_step.append(sorted(rep.seed for rep, _ in done))
-    hb += [(rep.seed, s["generation"], s["fitness_best"], s["post_fitness"], s["steps"]) for rep, s in done]
+  per_step: list = []
+  hb = history(t, per_step)
   assert any(0 < len(d) < 3 for d in per_step), per_step  # not in lockstep
   for k, seed in enumerate((5, 6, 7)):
     solo_cfg = small(replications=1, seed=seed)
     solo_cfg.env.max_steps, solo_cfg.rollout.check_every = 80, 10
     solo = Trainer(solo_cfg, "cpu")
-    hs = []
-    while solo.running:
-      hs += [(rep.seed, s["generation"], s["fitness_best"], s["post_fitness"], s["steps"]) for rep, s in solo.step()]
+    hs = history(solo)
     assert [h for h in hb if h[0] == seed] == hs
     np.testing.assert_array_equal(t.reps[k].es.theta, solo.reps[0].es.theta)
 
