@@ -6,7 +6,7 @@ import pytest
 from conftest import make_rollout, random_params
 
 from warpevo.config import Config, EnvConfig, StrategyConfig
-from warpevo.trainer import Trainer
+from warpevo.trainer import Runner, Trainer
 
 pytestmark = pytest.mark.gpu
 
@@ -51,3 +51,19 @@ def test_training_on_cuda():
   t.run()
   for rep in t.reps:
     assert rep.generation == 3 and rep.steps > 0 and np.isfinite(rep.best_post.fitness)
+
+
+def test_streams_on_cuda():
+  """rollout.streams=2: two trainers on their own CUDA streams, run in turn, finish every replication; the
+  results read on a rollout's stream (pinned buffers) equal Warp's own synchronous copies."""
+  cfg = Config(env=EnvConfig(name="hopper", max_steps=100), strategy=StrategyConfig(name="paired"), replications=3, max_generations=3, device="cuda:0")
+  cfg.rollout.streams = 2
+  r = Runner(cfg, "cuda:0")
+  assert len({id(t.rollout.stream) for t in r.trainers}) == 2
+  while r.running:
+    r.step()
+  for rep in r.reps:
+    assert rep.generation == 3 and rep.steps > 0 and np.isfinite(rep.best_post.fitness)
+  roll = r.trainers[1].rollout
+  np.testing.assert_array_equal(roll.results().lengths, roll.lengths.numpy())
+  np.testing.assert_array_equal(roll.results().returns, roll.returns.numpy().astype(np.float64))

@@ -9,7 +9,7 @@ from warpevo.config import Config, EnvConfig, StrategyConfig
 from warpevo.es import openai
 from warpevo.strategies import STRATEGIES, get_strategy
 from warpevo.strategies.base import Strategy
-from warpevo.trainer import Trainer
+from warpevo.trainer import Runner, Trainer
 
 
 def small(strategy="paired", **kw) -> Config:
@@ -71,6 +71,24 @@ def test_replications_advance_at_their_own_pace():
     hs = history(solo)
     assert [h for h in hb if h[0] == seed] == hs
     np.testing.assert_array_equal(t.reps[k].es.theta, solo.reps[0].es.theta)
+
+
+def test_streams_split_the_replications_without_changing_results():
+  """rollout.streams=2: the replications run as two trainers (own rollouts) advanced in turn; every
+  replication ends exactly as in one batch, and the trainers' generations interleave."""
+  cfg = small(replications=3, seed=5)
+  cfg.env.max_steps, cfg.rollout.check_every = 80, 10
+  one = Runner(cfg, "cpu")
+  cfg2 = dataclasses.replace(cfg, rollout=dataclasses.replace(cfg.rollout, streams=2))
+  two = Runner(cfg2, "cpu")
+  assert [t.seeds for t in two.trainers] == [[5, 6], [7]]
+  assert two.nworld == one.nworld
+  h1, h2 = history(one), history(two)
+  assert sorted(h1) == sorted(h2)
+  order = [h[:2] for h in h2]
+  assert order.index((7, 1)) < order.index((5, 2))  # the second trainer runs alongside, not after, the first
+  for a, b in zip(one.reps, two.reps):
+    np.testing.assert_array_equal(a.es.theta, b.es.theta)
 
 
 def test_budget_stops_at_generation_boundary_and_counts_post_steps():

@@ -8,7 +8,8 @@ Prints ``case.metric value`` lines. Cases:
   physics work.
   Each stage of the control step is also timed alone (``stage.*``: the per-stage tree, µs per world-step).
 - ``study``: wall time per generation at the study's population for R replications side by side, and the
-  fraction of it spent in physics, policy, the other kernels, launches/syncs, transfers, numpy ES, Python.
+  fraction of it spent in physics, policy, the other kernels, launches/syncs, transfers, numpy ES, Python
+  (``--streams S``: the replications split into S batches on S CUDA streams).
 - ``ttf``: time to fitness — one replication with P pairs trained for a fixed wall time; when its best
   post-evaluation fitness first reaches the study's levels (``--curves`` saves the curves, ``--plot`` draws them).
 Compile time is reported apart (``*.compile_s``).
@@ -33,8 +34,8 @@ from warpevo.config import Config, EnvConfig, NetworkConfig, PhysicsConfig, Roll
 from warpevo.device import resolve
 from warpevo.envs import get_env
 from warpevo.network import NetworkSpec
-from warpevo.rollout import EnvLayout, Rollout
-from warpevo.trainer import Trainer
+from warpevo.rollout import EnvLayout, Rollout, Timing
+from warpevo.trainer import Runner, Trainer
 
 
 def emit(case: str, metric: str, value: float) -> None:
@@ -81,6 +82,7 @@ def throughput(env_name: str, nworld: int, device: str, steps: int, repeats: int
   params = theta + 0.02 * rng.standard_normal((nworld, net.nparam))
   seeds = np.arange(nworld)
   r.reset(params, seeds % 2, seeds, seeds, action_noise=0.01)
+  wp.synchronize_device(device)  # the reset ran on the rollout's stream; the bench launches on the default one
   # One untimed pass records the controls the policy applies at every step (and compiles).
   ctrl_log = wp.zeros((steps, nworld, L.nact), dtype=wp.float32, device=device)
   with wp.ScopedDevice(device):
@@ -129,17 +131,26 @@ def study_config(env_name: str, replications: int, pairs: int, device: str, **es
   return cfg
 
 
-def study(replications: int, device: str, generations: int, env_name: str, pairs: int, steps: int, repeats: int, check_every: int) -> None:
+def _summed(trainers: list[Trainer]) -> tuple[dict[str, float], Timing]:
+  """The trainers' host clocks (Trainer.wall, Rollout.timing), summed."""
+  wall = {k: sum(t.wall[k] for t in trainers) for k in trainers[0].wall}
+  timing = Timing(**{f.name: sum(getattr(t.rollout.timing, f.name) for t in trainers) for f in dataclasses.fields(Timing)})
+  return wall, timing
+
+
+def study(replications: int, device: str, generations: int, env_name: str, pairs: int, steps: int, repeats: int, check_every: int, streams: int) -> None:
   """Wall time per generation (per replication) over at least `generations` generations of every
-  replication after the first (which compiles), and where that time goes."""
-  case = f"study.{env_name}.R{replications}" + ("" if pairs == 20 else f".pairs{pairs}") + f".k{check_every}"
+  replication after the first (which compiles), and where that time goes (one stream: the fractions need
+  a single rollout's stage costs)."""
+  case = f"study.{env_name}.R{replications}" + ("" if pairs == 20 else f".pairs{pairs}") + f".k{check_every}" + ("" if streams == 1 else f".s{streams}")
   cfg = study_config(env_name, replications, pairs, device)
-  cfg.rollout.check_every = check_every
+  cfg.rollout.check_every, cfg.rollout.streams = check_every, streams
   t0 = time.perf_counter()
-  tr = Trainer(cfg, device)
-  tr.step()  # compiles and captures
+  tr = Runner(cfg, device)
+  while min(r.generation for r in tr.reps) < 1:  # compiles and captures every trainer's graph
+    tr.step()
   emit(case, "compile_s", time.perf_counter() - t0)
-  wall0, timing0 = dict(tr.wall), dataclasses.replace(tr.rollout.timing)
+  wall0, timing0 = _summed(tr.trainers)
   t0 = time.perf_counter()
   steps0, gens0 = sum(r.steps for r in tr.reps), sum(r.generation for r in tr.reps)
   target = min(r.generation for r in tr.reps) + generations
@@ -148,16 +159,20 @@ def study(replications: int, device: str, generations: int, env_name: str, pairs
   gens = (sum(r.generation for r in tr.reps) - gens0) / replications  # per replication, on average
   wall = (time.perf_counter() - t0) / gens
   steps_gen = (sum(r.steps for r in tr.reps) - steps0) / gens / replications
-  emit(case, "worlds", tr.rollout.nworld)
+  emit(case, "worlds", tr.nworld)
   emit(case, "s_per_generation", wall)
   emit(case, "steps_per_generation_per_replication", steps_gen)
   emit(case, "steps_per_s", steps_gen * replications / wall)
   emit(case, "projected_s_to_50M", 50e6 / steps_gen * wall)
   # Where a generation's time goes: host phases from the trainer's and the rollout's clocks; the device
   # stages from each stage's cost at this nworld (timed alone) × the control steps launched.
-  t, t0_ = tr.rollout.timing, timing0
+  wall1, t = _summed(tr.trainers)
+  t0_ = timing0
   control_steps = (t.control_steps - t0_.control_steps) / gens
-  cost = stage_costs(tr.rollout, device, steps, repeats)
+  emit(case, "control_steps_per_generation", control_steps)
+  if streams > 1:
+    return
+  cost = stage_costs(tr.trainers[0].rollout, device, steps, repeats)
   parts = {
     "physics": control_steps * cost["physics"],
     "policy": control_steps * (cost["policy"] + cost["obs_stats"]),
@@ -166,9 +181,8 @@ def study(replications: int, device: str, generations: int, env_name: str, pairs
   episodes = (t.episodes - t0_.episodes) / gens
   parts["launch_and_sync"] = episodes - sum(parts.values())
   parts["transfer"] = (t.upload - t0_.upload + t.readback - t0_.readback) / gens
-  parts["es_numpy"] = (tr.wall["prepare"] - wall0["prepare"] + tr.wall["consume"] - wall0["consume"]) / gens
+  parts["es_numpy"] = (wall1["prepare"] - wall0["prepare"] + wall1["consume"] - wall0["consume"]) / gens
   parts["python_other"] = wall - episodes - parts["transfer"] - parts["es_numpy"]
-  emit(case, "control_steps_per_generation", control_steps)
   emit(case, "ms_per_control_step", 1e3 * episodes / control_steps)
   for name, sec in parts.items():
     emit(case, f"fraction.{name}", sec / wall)
@@ -229,6 +243,7 @@ def main() -> None:
   p.add_argument("--generations", type=int, default=5)
   p.add_argument("--pairs", nargs="+", type=int, default=[20], help="antithetic pairs per replication (study, ttf)")
   p.add_argument("--check-every", nargs="+", type=int, default=[RolloutConfig.check_every], help="rollout.check_every (study case)")
+  p.add_argument("--streams", nargs="+", type=int, default=[RolloutConfig.streams], help="rollout.streams (study case)")
   p.add_argument("--lr", nargs="+", type=float, default=[0.01], help="Adam stepsizes (ttf case)")
   p.add_argument("--seconds", type=float, default=60.0, help="wall time per run (ttf case)")
   p.add_argument("--levels", nargs="+", type=float, default=[1137.19, 1382.38], help="fitness levels (ttf; the study's Hopper means)")
@@ -251,7 +266,8 @@ def main() -> None:
     for R in a.replications:
       for pairs in a.pairs:
         for k in a.check_every:
-          study(R, device, a.generations, a.env[0], pairs, a.steps, a.repeats, k)
+          for streams in a.streams:
+            study(R, device, a.generations, a.env[0], pairs, a.steps, a.repeats, k, streams)
   if "ttf" in a.case:
     curves: dict = {}
     for pairs in a.pairs:

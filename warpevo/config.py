@@ -103,6 +103,10 @@ class RolloutConfig:
   graph: bool = True
   """Capture the control steps as a graph and replay it (CUDA graph; on the CPU Warp's recorded launches).
   false: launch every kernel from Python each step (slow; for debugging)."""
+  streams: int = 1
+  """Split the replications into this many batches, each with its own rollout on its own CUDA stream, run in
+  turn: while the host waits for one or takes its ES steps, the others' control steps run on the GPU (small
+  batches leave most of it idle). Capped at ``replications``; results do not depend on it."""
 
 
 @dataclass
@@ -175,6 +179,7 @@ def validate(cfg: Config) -> None:
     "es.lr": cfg.es.lr,
     "es.epsilon": cfg.es.epsilon,
     "rollout.check_every": cfg.rollout.check_every,
+    "rollout.streams": cfg.rollout.streams,
     "replications": cfg.replications,
     "checkpoint_every": cfg.checkpoint_every,
     "budget_steps": cfg.budget_steps,

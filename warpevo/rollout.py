@@ -6,10 +6,16 @@ once as a graph and replayed — a CUDA graph on the GPU, Warp's recorded launch
 skips Python's per-launch cost: ~16× faster at 45 Hopper worlds, same results bit for bit); between
 replays the host reads which worlds are done. ``evaluate`` runs one batch until all are; the trainer
 instead restarts a finished slot of worlds (``start``) while the others run on.
+
+On CUDA each rollout has its own stream, and its reads go through pinned host buffers on that stream, so
+several rollouts on one GPU run side by side: ``launch`` one chunk on each, then ``wait`` for each (the
+trainer's ``streams`` groups). Warp's ``array.numpy()`` copies on the legacy default stream, which waits for
+every stream's work, so the rollout does not use it on the GPU.
 """
 
 from __future__ import annotations
 
+import contextlib
 import dataclasses
 import time
 
@@ -195,6 +201,28 @@ class Rollout:
     self.use_graph = self.rollout_cfg.graph
     self._graph = None
     self.timing = Timing()
+    self.stream = wp.Stream(device) if wp.get_device(device).is_cuda else None
+    self._host: dict[int, wp.array] = {}  # pinned host buffers of the arrays read back, by device pointer
+    wp.synchronize_device(device)  # the set-up ran on the default stream; from here on self.stream
+
+  @contextlib.contextmanager
+  def _on_device(self):
+    """Launches and copies go to this rollout's device and stream."""
+    with wp.ScopedDevice(self.device), wp.ScopedStream(self.stream, sync_enter=False):
+      yield
+
+  def _read(self, *arrays: wp.array) -> list[np.ndarray]:
+    """Host copies of device arrays, read on this rollout's stream only (the other streams run on)."""
+    if self.stream is None:
+      return [a.numpy().copy() for a in arrays]  # copies: on the CPU .numpy() is a view
+    bufs = []
+    for a in arrays:
+      if a.ptr not in self._host:
+        self._host[a.ptr] = wp.empty(a.shape, dtype=a.dtype, device="cpu", pinned=True)
+      bufs.append(self._host[a.ptr])
+      wp.copy(bufs[-1], a, stream=self.stream)
+    wp.synchronize_stream(self.stream)
+    return [b.numpy().copy() for b in bufs]
 
   # -- launches -----------------------------------------------------------------------------------
   def _launch(self, kernel, dim, inputs):
@@ -366,17 +394,16 @@ class Rollout:
       self.control_step()
 
   def _run_chunk(self) -> None:
-    if not self.use_graph:
-      with wp.ScopedDevice(self.device):
+    with self._on_device():
+      if not self.use_graph:
         self._chunk()
-      return
-    if self._graph is None:
-      with wp.ScopedDevice(self.device):
+        return
+      if self._graph is None:
         with wp.ScopedCapture() as capture:
           self._chunk()
-      self._graph = capture.graph
-    assert self._graph is not None
-    wp.capture_launch(self._graph)
+        self._graph = capture.graph
+      assert self._graph is not None
+      wp.capture_launch(self._graph)
 
   # -- the public call ----------------------------------------------------------------------------
   def reset(self, *args, **kwargs) -> None:
@@ -389,41 +416,53 @@ class Rollout:
     """Starts a new episode, with the inputs uploaded last, in the worlds marked in ``worlds`` ((nworld,)
     bool; all when None); the other worlds' episodes go on untouched."""
     t0 = time.perf_counter()
-    if worlds is None:
-      self.reset_mask.fill_(1)
-    else:
-      self.reset_mask.assign(np.asarray(worlds, dtype=np.int32))
-    with wp.ScopedDevice(self.device):
+    with self._on_device():
+      if worlds is None:
+        self.reset_mask.fill_(1)
+      else:
+        self.reset_mask.assign(np.asarray(worlds, dtype=np.int32))
       self._reset()
     self.timing.episodes += time.perf_counter() - t0
 
   def advance(self) -> np.ndarray:
     """Runs ``check_every`` control steps of every world (finished worlds stay frozen); returns which
     worlds' episodes have ended ((nworld,) bool: the one read back per check)."""
+    self.launch()
+    return self.wait()
+
+  def launch(self) -> None:
+    """Starts ``check_every`` control steps of every world without waiting for them (on CUDA)."""
     t0 = time.perf_counter()
     self._run_chunk()
-    done = self.done_worlds()
     self.timing.episodes += time.perf_counter() - t0
     self.timing.control_steps += self.chunk
+
+  def wait(self) -> np.ndarray:
+    """Waits for the steps launched last; returns which worlds' episodes have ended."""
+    t0 = time.perf_counter()
+    done = self.done_worlds()
+    self.timing.episodes += time.perf_counter() - t0
     return done
 
   def done_worlds(self) -> np.ndarray:
     """(nworld,) bool: which worlds' episodes have ended."""
-    return self.done.numpy() != 0
+    return self._read(self.done)[0] != 0
 
   def results(self) -> RolloutResult:
     """The current per-world outcomes (a finished world's are final)."""
     t0 = time.perf_counter()
-    # Copies: on the CPU .numpy() is a view of memory the next episode overwrites.
+    returns, lengths, reasons, term_sums, overflow, obs_sum, obs_sumsq, obs_count = self._read(
+      self.returns, self.lengths, self.reasons, self.term_sums, self.d.overflow, self.obs_sum, self.obs_sumsq, self.obs_count
+    )
     result = RolloutResult(
-      returns=self.returns.numpy().astype(np.float64),
-      lengths=self.lengths.numpy().copy(),
-      reasons=self.reasons.numpy().copy(),
-      term_sums=self.term_sums.numpy().astype(np.float64),
-      overflow=self.d.overflow.numpy() & OVERFLOW_MASK,
-      obs_sum=self.obs_sum.numpy().copy(),
-      obs_sumsq=self.obs_sumsq.numpy().copy(),
-      obs_count=self.obs_count.numpy().copy(),
+      returns=returns.astype(np.float64),
+      lengths=lengths,
+      reasons=reasons,
+      term_sums=term_sums.astype(np.float64),
+      overflow=overflow & OVERFLOW_MASK,
+      obs_sum=obs_sum,
+      obs_sumsq=obs_sumsq,
+      obs_count=obs_count,
     )
     self.timing.readback += time.perf_counter() - t0
     return result
@@ -454,19 +493,20 @@ class Rollout:
       self._graph = None  # the noise std is baked into the captured launches
     self.noise_std = float(action_noise)
     zeros = np.zeros(n, dtype=np.int32)
-    if columns is None:
-      self.params.assign(np.ascontiguousarray(params.T, dtype=np.float32))
-    else:
-      for worlds in columns:
-        self.params[:, worlds].assign(np.ascontiguousarray(params[worlds].T, dtype=np.float32))
-    self.behaviour.assign(np.asarray(behaviour, dtype=np.int32))
-    self.reset_seed.assign(np.asarray(reset_seed, dtype=np.int32))
-    self.noise_seed.assign(np.asarray(noise_seed, dtype=np.int32))
-    self.world_group.assign(zeros if world_group is None else np.asarray(world_group, dtype=np.int32))
-    self.collect.assign(zeros if collect is None else np.asarray(collect, dtype=np.int32))
-    self.active.assign(np.ones(n, np.int32) if active is None else np.asarray(active, dtype=np.int32))
-    self.norm_mean.assign(np.zeros((self.ngroup, L.nobs), np.float32) if norm_mean is None else norm_mean.astype(np.float32))
-    self.norm_std.assign(np.ones((self.ngroup, L.nobs), np.float32) if norm_std is None else norm_std.astype(np.float32))
+    with self._on_device():
+      if columns is None:
+        self.params.assign(np.ascontiguousarray(params.T, dtype=np.float32))
+      else:
+        for worlds in columns:
+          self.params[:, worlds].assign(np.ascontiguousarray(params[worlds].T, dtype=np.float32))
+      self.behaviour.assign(np.asarray(behaviour, dtype=np.int32))
+      self.reset_seed.assign(np.asarray(reset_seed, dtype=np.int32))
+      self.noise_seed.assign(np.asarray(noise_seed, dtype=np.int32))
+      self.world_group.assign(zeros if world_group is None else np.asarray(world_group, dtype=np.int32))
+      self.collect.assign(zeros if collect is None else np.asarray(collect, dtype=np.int32))
+      self.active.assign(np.ones(n, np.int32) if active is None else np.asarray(active, dtype=np.int32))
+      self.norm_mean.assign(np.zeros((self.ngroup, L.nobs), np.float32) if norm_mean is None else norm_mean.astype(np.float32))
+      self.norm_std.assign(np.ones((self.ngroup, L.nobs), np.float32) if norm_std is None else norm_std.astype(np.float32))
     self.timing.upload += time.perf_counter() - t0
 
   def evaluate(self, *args, trajectory: Trajectory | None = None, **kwargs) -> RolloutResult:
@@ -478,7 +518,7 @@ class Rollout:
       while not self.advance().all():
         pass
     else:
-      with wp.ScopedDevice(self.device):
+      with self._on_device():
         while not self.done_worlds().all():
           self.control_step(trajectory)
     return self.results()

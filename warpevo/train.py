@@ -131,7 +131,7 @@ def run(cfg: Config, out_dir: str, records: dict | None = None, job: int = 0) ->
   """Trains cfg.replications replications into out_dir; returns their summaries. With ``records`` (the
   run's logs by seed, see warpevo.resume), continues each replication from its last checkpoint."""
   from .device import resolve
-  from .trainer import Trainer
+  from .trainer import Runner
 
   validate(cfg)
   device = resolve(cfg.device, job)
@@ -139,19 +139,20 @@ def run(cfg: Config, out_dir: str, records: dict | None = None, job: int = 0) ->
   if records is not None and os.path.exists(os.path.join(out_dir, "summary.json")):
     os.remove(os.path.join(out_dir, "summary.json"))  # an extended run: its old summary no longer holds
   started = time.perf_counter()
-  trainer = Trainer(cfg, device)
+  runner = Runner(cfg, device)
+  trainer = runner.trainers[0]  # for what all trainers share: model, network, env
   info = versions(device)
   logs = {}
-  for rep in trainer.reps:
+  for rep in runner.reps:
     path = os.path.join(out_dir, f"seed_{rep.seed}.mcap")
     if records is None:
-      logs[rep.index] = RunLog(path)
-      logs[rep.index].write(
+      logs[rep.seed] = RunLog(path)
+      logs[rep.seed].write(
         "/run",
         {
           "config": to_dict(cfg),
           "versions": info,
-          "replication": rep.index,
+          "replication": rep.seed - cfg.seed,
           "seed": rep.seed,
           "nparam": trainer.net.nparam,
           "nobs": trainer.net.nin,
@@ -162,51 +163,52 @@ def run(cfg: Config, out_dir: str, records: dict | None = None, job: int = 0) ->
       rec = records[rep.seed]
       checkpoint.restore(rep, rec.checkpoints[-1])
       rep.training = not rep.out_of_budget()  # a raised budget or generation limit extends a finished replication
-      logs[rep.index] = continue_log(path, rec.messages, rep.generation)
-      logs[rep.index].metadata("warpevo.resume", {"from_generation": rep.generation, "budget_steps": cfg.budget_steps, "max_generations": cfg.max_generations})
-    logs[rep.index].metadata("warpevo", info)
-    logs[rep.index].flush()
+      logs[rep.seed] = continue_log(path, rec.messages, rep.generation)
+      logs[rep.seed].metadata("warpevo.resume", {"from_generation": rep.generation, "budget_steps": cfg.budget_steps, "max_generations": cfg.max_generations})
+    logs[rep.seed].metadata("warpevo", info)
+    logs[rep.seed].flush()
   if not cfg.quiet:
-    resumed = "" if records is None else f", resumed at generation {min(r.generation for r in trainer.reps)}"
+    resumed = "" if records is None else f", resumed at generation {min(r.generation for r in runner.reps)}"
+    streams = "" if cfg.rollout.streams == 1 else f" in {cfg.rollout.streams} streams"
     print(
-      f"warpevo: {cfg.env.name} {cfg.network.type} {cfg.strategy.name} × {cfg.replications} on {info['device_name']} ({device}), {trainer.rollout.nworld} worlds → {out_dir}{resumed}",
+      f"warpevo: {cfg.env.name} {cfg.network.type} {cfg.strategy.name} × {cfg.replications} on {info['device_name']} ({device}), {runner.nworld} worlds{streams} → {out_dir}{resumed}",
       flush=True,
     )
   # Replications keep their own pace, so a step completes the generations of some of them: one progress
   # line each time the slowest replication still training completes one, from every replication's latest.
   latest: dict[int, tuple] = {}
   shown: float = 0.0
-  checkpointed = {rep.index: rep.generation if records is not None else -1 for rep in trainer.reps}
+  checkpointed = {rep.seed: rep.generation if records is not None else -1 for rep in runner.reps}
   training_started = time.perf_counter()
-  while trainer.running:
-    done = trainer.step()
+  while runner.running:
+    done = runner.step()
     if cfg.wall_limit is not None and time.perf_counter() - training_started >= cfg.wall_limit:
-      trainer.draining = True
+      runner.drain()
     for rep, stats in done:
-      latest[rep.index] = (rep, stats)
-      log = logs[rep.index]
+      latest[rep.seed] = (rep, stats)
+      log = logs[rep.seed]
       log.write("/generation", stats)
       if rep.generation % cfg.checkpoint_every == 0 or not rep.training:
         log.write("/checkpoint", checkpoint.to_message(rep))
-        checkpointed[rep.index] = rep.generation
+        checkpointed[rep.seed] = rep.generation
       log.flush()
-    slowest = min((r.generation for r in trainer.reps if r.training), default=None)
+    slowest = min((r.generation for r in runner.reps if r.training), default=None)
     if done and not cfg.quiet and (slowest is None or slowest > shown):
       print(_progress(list(latest.values()), cfg, started), flush=True)
       shown = np.inf if slowest is None else slowest
-  if trainer.draining and any(rep.active for rep in trainer.reps):
-    return _stop_unfinished(trainer, logs, checkpointed, cfg, out_dir)
-  episodes = trainer.best_episodes()
+  if runner.draining and any(rep.active for rep in runner.reps):
+    return _stop_unfinished(runner.reps, logs, checkpointed, cfg, out_dir)
+  episodes = runner.best_episodes()
   start_ns = time.time_ns()
-  for rep in trainer.reps:
-    for ep in episodes.get(rep.index, []):
-      _log_episode(logs[rep.index], trainer, ep, start_ns)
+  for rep in runner.reps:
+    for ep in episodes.get(rep.seed, []):
+      _log_episode(logs[rep.seed], trainer, ep, start_ns)
   summaries = []
-  for rep in trainer.reps:
+  for rep in runner.reps:
     s = rep.summary()
     bp = rep.best_post.encoded()
-    logs[rep.index].write("/summary", s | {f"best_post_{k}": bp.get(k) for k in ("theta", "norm_mean", "norm_std")})
-    logs[rep.index].close()
+    logs[rep.seed].write("/summary", s | {f"best_post_{k}": bp.get(k) for k in ("theta", "norm_mean", "norm_std")})
+    logs[rep.seed].close()
     summaries.append(s)
   tmp = os.path.join(out_dir, "summary.json.tmp")
   with open(tmp, "w") as f:
@@ -221,17 +223,17 @@ def run(cfg: Config, out_dir: str, records: dict | None = None, job: int = 0) ->
   return summaries
 
 
-def _stop_unfinished(trainer, logs: dict, checkpointed: dict[int, int], cfg: Config, out_dir: str) -> list[dict]:
+def _stop_unfinished(reps: list, logs: dict, checkpointed: dict[int, int], cfg: Config, out_dir: str) -> list[dict]:
   """The wall limit was reached: checkpoint every replication at the generation it completed last, close
   the logs and leave the run unfinished (no summary.json) for resume=RUN_DIR."""
-  for rep in trainer.reps:
-    if checkpointed[rep.index] != rep.generation:
-      logs[rep.index].write("/checkpoint", checkpoint.to_message(rep))
-    logs[rep.index].close()
+  for rep in reps:
+    if checkpointed[rep.seed] != rep.generation:
+      logs[rep.seed].write("/checkpoint", checkpoint.to_message(rep))
+    logs[rep.seed].close()
   if not cfg.quiet:
-    gens = [rep.generation for rep in trainer.reps]
+    gens = [rep.generation for rep in reps]
     print(f"warpevo: wall_limit={cfg.wall_limit} s reached at generations {min(gens)}–{max(gens)}; continue with resume={out_dir}", flush=True)
-  return [rep.summary() for rep in trainer.reps]
+  return [rep.summary() for rep in reps]
 
 
 register()

@@ -10,6 +10,10 @@ in its slot while the other slots run on — each replication's pace is set by i
 by the batch's. A replication that has stopped keeps its slot idle; its last post-evaluation runs alone
 in its slot.
 
+With ``rollout.streams`` = S > 1 the replications are split into S trainers, each with its own rollout on
+its own CUDA stream (``Runner``), run in turn so that the GPU works on the others while the host waits for
+one or takes its ES steps; the replications are independent, so the split changes no result.
+
 Seeds: replication k uses seed + k for everything it draws (initial θ, noise, behaviours, episode seeds);
 its post-evaluations use fixed initial conditions drawn from seed + k + 100000.
 """
@@ -139,24 +143,28 @@ class Batch:
 
 
 class Trainer:
-  """Builds the rollout for R replications and runs them to their budgets."""
+  """Builds the rollout for R replications (seeds: ``seeds``, default seed … seed + replications − 1) and
+  runs them to their budgets."""
 
-  def __init__(self, cfg: Config, device: str):
+  def __init__(self, cfg: Config, device: str, seeds: list[int] | None = None):
     self.cfg = cfg
     self.env = get_env(cfg.env.name)
     self.strategy = get_strategy(cfg.strategy.name, cfg.strategy.post_episodes)
     self.individuals = 2 * cfg.es.pairs + 1
     self.ntrain = self.individuals * self.strategy.episodes
     self.slot = self.ntrain + cfg.strategy.post_episodes
-    self.R = cfg.replications
+    self.seeds = list(range(cfg.seed, cfg.seed + cfg.replications)) if seeds is None else list(seeds)
+    self.R = len(self.seeds)
     L = EnvLayout.read(self.env, physics.load_model(self.env, cfg.physics), cfg.physics.substeps)
     self.net = NetworkSpec.build(cfg.network, L.nobs, L.nact)
     self.rollout = Rollout(self.env, cfg.env, cfg.physics, self.net, self.R * self.slot, device, cfg.rollout, ngroup=self.R)
-    self.reps = [Replication(k, cfg.seed + k, cfg, self.net) for k in range(self.R)]
+    self.reps = [Replication(k, seed, cfg, self.net) for k, seed in enumerate(self.seeds)]
     # Host seconds per phase of step(), summed: ES ask + batch inputs, the rollout, ES tell + statistics.
     self.wall = {"prepare": 0.0, "evaluate": 0.0, "consume": 0.0}
     self.x = self._empty_inputs()  # the slots' inputs
     self.in_flight: list[Batch | None] = [None] * self.R  # what each slot is running
+    self.slot_started = [0.0] * self.R  # host clock at each slot's start
+    self.launched = False  # control steps launched and not yet waited for
     self.draining = False  # set: start nothing new, let the running slots finish (a clean stop)
 
   # -- one generation ------------------------------------------------------------------------------
@@ -274,10 +282,10 @@ class Trainer:
   def _upload(self, x: dict[str, np.ndarray], columns: list[slice]) -> None:
     self.rollout.upload(*_args(x), action_noise=self.cfg.network.action_noise, columns=columns)
 
-  def step(self) -> list[tuple[Replication, dict]]:
+  def begin(self) -> bool:
     """Starts the next generation (and/or pending post-evaluation) of every active replication whose slot
-    is free, runs the batch until at least one slot has finished, and takes those replications' ES steps;
-    returns the statistics of each replication that completed a generation."""
+    is free (none while draining) and launches the next ``check_every`` control steps without waiting for
+    them; returns whether any slot is running."""
     t0 = time.perf_counter()
     fresh = [] if self.draining else [r for r in self.reps if r.active and self.in_flight[r.index] is None]
     for rep in fresh:
@@ -289,33 +297,55 @@ class Trainer:
       slots = [slice(rep.index * self.slot, (rep.index + 1) * self.slot) for rep in fresh]
       self._upload(self.x, slots)
       starting = np.zeros(self.rollout.nworld, bool)
-      for worlds in slots:
+      for rep, worlds in zip(fresh, slots):
         starting[worlds] = True
+        self.slot_started[rep.index] = t1
       self.rollout.start(starting)
-    busy = [k for k, b in enumerate(self.in_flight) if b is not None]
-    if not busy:
+    busy = any(b is not None for b in self.in_flight)
+    if busy:
+      self.rollout.launch()
+      self.launched = True
+    self.wall["prepare"] += t1 - t0
+    self.wall["evaluate"] += time.perf_counter() - t1
+    return busy
+
+  def end(self) -> list[tuple[Replication, dict]]:
+    """Waits for the control steps launched last and takes the ES steps of the replications whose slots
+    finished in them; returns the statistics of each replication that completed a generation."""
+    if not self.launched:
       return []
-    finished: list[int] = []
-    while not finished:
-      done = self.rollout.advance().reshape(self.R, self.slot)
-      finished = [k for k in busy if done[k].all()]
+    t0 = time.perf_counter()
+    self.launched = False
+    done = self.rollout.wait().reshape(self.R, self.slot)
+    finished = [k for k, b in enumerate(self.in_flight) if b is not None and done[k].all()]
+    if not finished:
+      self.wall["evaluate"] += time.perf_counter() - t0
+      return []
     res = self.rollout.results()
-    t2 = time.perf_counter()
+    t1 = time.perf_counter()
     out = []
     for k in finished:
       batch = self.in_flight[k]
       self.in_flight[k] = None
       assert batch is not None
-      stats = self._consume(self.reps[k], batch, res, t2 - t1)
+      stats = self._consume(self.reps[k], batch, res, t1 - self.slot_started[k])
       if stats is not None:
         out.append((self.reps[k], stats))
-    self.wall["prepare"] += t1 - t0
-    self.wall["evaluate"] += t2 - t1
-    self.wall["consume"] += time.perf_counter() - t2
+    self.wall["evaluate"] += t1 - t0
+    self.wall["consume"] += time.perf_counter() - t1
     return out
 
+  def step(self) -> list[tuple[Replication, dict]]:
+    """Runs the batch (starting free slots first) until some replication completes a generation or none
+    runs; returns the statistics of each that completed one."""
+    while self.begin():
+      out = self.end()
+      if out:
+        return out
+    return []
+
   def best_episodes(self) -> dict[int, list[dict]]:
-    """Per replication with a post-evaluated policy: one recorded episode per behaviour of its best
+    """Per replication (by seed) with a post-evaluated policy: one recorded episode per behaviour of its best
     post-evaluation policy, on that post-evaluation's first initial conditions (one eager batch)."""
     W = self.slot
     x = self._empty_inputs()
@@ -335,7 +365,7 @@ class Trainer:
     res = self._evaluate(x, traj)
     out: dict[int, list[dict]] = {}
     for (k, b), w in worlds.items():
-      out.setdefault(k, []).append({"behaviour": b, "return": float(res.returns[w]), "length": int(res.lengths[w])} | traj.world(w))
+      out.setdefault(self.reps[k].seed, []).append({"behaviour": b, "return": float(res.returns[w]), "length": int(res.lengths[w])} | traj.world(w))
     return out
 
   @property
@@ -348,3 +378,52 @@ class Trainer:
     while self.running:
       self.step()
     return self.reps
+
+
+class Runner:
+  """A run's replications split into ``rollout.streams`` trainers (each its own rollout and CUDA stream),
+  advanced in turn: each trainer's next control steps are launched as soon as its last ones are read, so
+  the GPU runs the others' while the host waits for one or takes its ES steps."""
+
+  def __init__(self, cfg: Config, device: str):
+    groups = np.array_split(np.arange(cfg.replications), min(cfg.rollout.streams, cfg.replications))
+    self.trainers = [Trainer(cfg, device, [cfg.seed + int(k) for k in g]) for g in groups]
+    self.reps = [r for t in self.trainers for r in t.reps]
+    self.nworld = sum(t.rollout.nworld for t in self.trainers)
+    self._turn = 0
+    self._relaunch: list[Trainer] = []
+
+  @property
+  def running(self) -> bool:
+    return any(t.running for t in self.trainers)
+
+  def drain(self) -> None:
+    """Start nothing new; let the running slots finish (a clean stop)."""
+    for t in self.trainers:
+      t.draining = True
+
+  @property
+  def draining(self) -> bool:
+    return any(t.draining for t in self.trainers)
+
+  def step(self) -> list[tuple[Replication, dict]]:
+    """Waits for the trainers in turn, relaunching each at once, until some replication completes a
+    generation or none runs; returns the statistics of each that completed one. The trainer that
+    returned them starts its next generations at the next call, once the caller has logged (and maybe
+    checkpointed) the replications' state: starting draws from their RNGs."""
+    for t in self._relaunch:
+      t.begin()
+    self._relaunch = []
+    while self.running:
+      t = self.trainers[self._turn]
+      self._turn = (self._turn + 1) % len(self.trainers)
+      out = t.end()
+      if out:
+        self._relaunch.append(t)
+        return out
+      t.begin()
+    return []
+
+  def best_episodes(self) -> dict[int, list[dict]]:
+    """Trainer.best_episodes of every trainer, by seed."""
+    return {seed: eps for t in self.trainers for seed, eps in t.best_episodes().items()}
