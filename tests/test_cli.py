@@ -73,3 +73,19 @@ def test_progress_prints_one_line_per_generation_of_the_slowest_replication(tmp_
   lines = [line for line in capsys.readouterr().out.splitlines() if line.startswith("gen ")]
   assert [int(line.split("|")[0].split()[1]) for line in lines] == [1, 2, 3], lines
   assert all("s/gen" in line and "ETA" in line for line in lines)
+
+
+def test_progress_eta_counts_only_this_process_pace():
+  """A resumed run's ETA comes from the progress made since it resumed, not from steps logged before."""
+  import time
+
+  from warpevo import train
+  from warpevo.config import Config
+
+  cfg = Config(budget_steps=1000)
+  stats = {"steps": 600, "best_post_fitness": 1.0, "best_fitness": 2.0, "generation": 7, "failed": 0, "reasons": {}, "wall": {"generation": 0.5}}
+  line = train._progress([(None, stats)], cfg, time.perf_counter() - 10.0, frac0=0.5)
+  eta = float(line.rsplit("ETA", 1)[1].split()[0])
+  assert 39 <= eta <= 41, line  # 10 s for 10% of the budget, 40% left
+  fresh = float(train._progress([(None, stats)], cfg, time.perf_counter() - 10.0).rsplit("ETA", 1)[1].split()[0])
+  assert 6 <= fresh <= 7.5  # 10 s for 60%: 6.7 s left

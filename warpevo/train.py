@@ -46,19 +46,24 @@ def versions(device: str) -> dict:
   }
 
 
-def _progress(gen_stats: list, cfg: Config, started: float) -> str:
+def _fraction(steps: float, generation: int, cfg: Config) -> float:
+  """How far a run is: its steps against the budget, or its generations against the limit if nearer."""
+  frac = steps / cfg.budget_steps
+  return frac if cfg.max_generations is None else max(frac, generation / cfg.max_generations)
+
+
+def _progress(gen_stats: list, cfg: Config, started: float, frac0: float = 0.0) -> str:
   """One line per step: generation, steps against the budget, mean best and best post-evaluation fitness
   over the replications that completed a generation in it, their seconds per generation and the ETA (budget
-  or generation limit, whichever is nearer)."""
+  or generation limit, whichever is nearer) at the pace since ``started``, when the run was ``frac0`` done
+  (a resumed run)."""
   steps = np.array([s["steps"] for _, s in gen_stats], float)
   post = np.array([np.nan if s["best_post_fitness"] in (None, -np.inf) else s["best_post_fitness"] for _, s in gen_stats], float)
   best = np.array([s["best_fitness"] for _, s in gen_stats], float)
   gen = max(s["generation"] for _, s in gen_stats)
-  frac = steps.mean() / cfg.budget_steps
-  if cfg.max_generations is not None:
-    frac = max(frac, gen / cfg.max_generations)
+  frac = _fraction(steps.mean(), gen, cfg)
   elapsed = time.perf_counter() - started
-  eta = elapsed * (1 - frac) / frac if 0 < frac < 1 else 0.0
+  eta = elapsed * (1 - frac) / (frac - frac0) if frac0 < frac < 1 else 0.0
   post_s = f"{np.nanmean(post):9.2f}" if np.isfinite(post).any() else f"{'-':>9}"
   failed = sum(s["failed"] for _, s in gen_stats)
   bad = (
@@ -179,6 +184,7 @@ def run(cfg: Config, out_dir: str, records: dict | None = None, job: int = 0) ->
   latest: dict[int, tuple] = {}
   shown: float = 0.0
   checkpointed = {rep.seed: rep.generation if records is not None else -1 for rep in runner.reps}
+  frac0 = _fraction(np.mean([r.steps for r in runner.reps]), max(r.generation for r in runner.reps), cfg)
   training_started = time.perf_counter()
   while runner.running:
     done = runner.step()
@@ -194,7 +200,7 @@ def run(cfg: Config, out_dir: str, records: dict | None = None, job: int = 0) ->
       log.flush()
     slowest = min((r.generation for r in runner.reps if r.training), default=None)
     if done and not cfg.quiet and (slowest is None or slowest > shown):
-      print(_progress(list(latest.values()), cfg, started), flush=True)
+      print(_progress(list(latest.values()), cfg, started, frac0), flush=True)
       shown = np.inf if slowest is None else slowest
   if runner.draining and any(rep.active for rep in runner.reps):
     return _stop_unfinished(runner.reps, logs, checkpointed, cfg, out_dir)
