@@ -184,7 +184,7 @@ def run(cfg: Config, out_dir: str, records: dict | None = None, job: int = 0) ->
   latest: dict[int, tuple] = {}
   shown: float = 0.0
   checkpointed = {rep.seed: rep.generation if records is not None else -1 for rep in runner.reps}
-  frac0 = _fraction(np.mean([r.steps for r in runner.reps]), max(r.generation for r in runner.reps), cfg)
+  frac0 = _fraction(float(np.mean([r.steps for r in runner.reps])), max(r.generation for r in runner.reps), cfg)
   training_started = time.perf_counter()
   while runner.running:
     done = runner.step()
