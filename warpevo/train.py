@@ -135,98 +135,146 @@ def _log_episode(log: RunLog, trainer, ep: dict, start_ns: int) -> None:
 def run(cfg: Config, out_dir: str, records: dict | None = None, job: int = 0) -> list[dict]:
   """Trains cfg.replications replications into out_dir; returns their summaries. With ``records`` (the
   run's logs by seed, see warpevo.resume), continues each replication from its last checkpoint."""
-  from .device import resolve
-  from .trainer import Runner
+  j = Job(cfg, out_dir, records, job)
+  drive([j])
+  return j.finish()
 
-  validate(cfg)
-  device = resolve(cfg.device, job)
-  os.makedirs(out_dir, exist_ok=True)
-  if records is not None and os.path.exists(os.path.join(out_dir, "summary.json")):
-    os.remove(os.path.join(out_dir, "summary.json"))  # an extended run: its old summary no longer holds
-  started = time.perf_counter()
-  runner = Runner(cfg, device)
-  trainer = runner.trainers[0]  # for what all trainers share: model, network, env
-  info = versions(device)
-  logs = {}
-  for rep in runner.reps:
-    path = os.path.join(out_dir, f"seed_{rep.seed}.mcap")
-    if records is None:
-      logs[rep.seed] = RunLog(path)
-      logs[rep.seed].write(
-        "/run",
-        {
-          "config": to_dict(cfg),
-          "versions": info,
-          "replication": rep.seed - cfg.seed,
-          "seed": rep.seed,
-          "nparam": trainer.net.nparam,
-          "nobs": trainer.net.nin,
-          "terms": list(trainer.env.terms),
-        },
+
+class Job:
+  """One run in training: its runner (trainers), logs, checkpoints and progress line. ``drive`` advances
+  it; ``finish`` writes its ending."""
+
+  def __init__(self, cfg: Config, out_dir: str, records: dict | None = None, job: int = 0, label: str = ""):
+    from .device import resolve
+    from .trainer import Runner
+
+    validate(cfg)
+    self.cfg, self.out_dir, self.label = cfg, out_dir, label
+    device = resolve(cfg.device, job)
+    os.makedirs(out_dir, exist_ok=True)
+    if records is not None and os.path.exists(os.path.join(out_dir, "summary.json")):
+      os.remove(os.path.join(out_dir, "summary.json"))  # an extended run: its old summary no longer holds
+    self.started = time.perf_counter()
+    self.runner = runner = Runner(cfg, device)
+    trainer = runner.trainers[0]  # for what all trainers share: model, network, env
+    info = self.info = versions(device)
+    self.logs: dict[int, RunLog] = {}
+    logs = self.logs
+    for rep in runner.reps:
+      path = os.path.join(out_dir, f"seed_{rep.seed}.mcap")
+      if records is None:
+        logs[rep.seed] = RunLog(path)
+        logs[rep.seed].write(
+          "/run",
+          {
+            "config": to_dict(cfg),
+            "versions": info,
+            "replication": rep.seed - cfg.seed,
+            "seed": rep.seed,
+            "nparam": trainer.net.nparam,
+            "nobs": trainer.net.nin,
+            "terms": list(trainer.env.terms),
+          },
+        )
+      else:
+        rec = records[rep.seed]
+        checkpoint.restore(rep, rec.checkpoints[-1])
+        rep.training = not rep.out_of_budget()  # a raised budget or generation limit extends a finished replication
+        logs[rep.seed] = continue_log(path, rec.messages, rep.generation)
+        logs[rep.seed].metadata("warpevo.resume", {"from_generation": rep.generation, "budget_steps": cfg.budget_steps, "max_generations": cfg.max_generations})
+      logs[rep.seed].metadata("warpevo", info)
+      logs[rep.seed].flush()
+    if not cfg.quiet:
+      resumed = "" if records is None else f", resumed at generation {min(r.generation for r in runner.reps)}"
+      streams = "" if cfg.rollout.streams == 1 else f" in {len(runner.trainers)} streams"
+      print(
+        f"{label}warpevo: {cfg.env.name} {cfg.network.type} {cfg.strategy.name} × {cfg.replications} on {info['device_name']} ({device}), {runner.nworld} worlds{streams} → {out_dir}{resumed}",
+        flush=True,
       )
-    else:
-      rec = records[rep.seed]
-      checkpoint.restore(rep, rec.checkpoints[-1])
-      rep.training = not rep.out_of_budget()  # a raised budget or generation limit extends a finished replication
-      logs[rep.seed] = continue_log(path, rec.messages, rep.generation)
-      logs[rep.seed].metadata("warpevo.resume", {"from_generation": rep.generation, "budget_steps": cfg.budget_steps, "max_generations": cfg.max_generations})
-    logs[rep.seed].metadata("warpevo", info)
-    logs[rep.seed].flush()
-  if not cfg.quiet:
-    resumed = "" if records is None else f", resumed at generation {min(r.generation for r in runner.reps)}"
-    streams = "" if cfg.rollout.streams == 1 else f" in {cfg.rollout.streams} streams"
-    print(
-      f"warpevo: {cfg.env.name} {cfg.network.type} {cfg.strategy.name} × {cfg.replications} on {info['device_name']} ({device}), {runner.nworld} worlds{streams} → {out_dir}{resumed}",
-      flush=True,
-    )
-  # Replications keep their own pace, so a step completes the generations of some of them: one progress
-  # line each time the slowest replication still training completes one, from every replication's latest.
-  latest: dict[int, tuple] = {}
-  shown: float = 0.0
-  checkpointed = {rep.seed: rep.generation if records is not None else -1 for rep in runner.reps}
-  frac0 = _fraction(float(np.mean([r.steps for r in runner.reps])), max(r.generation for r in runner.reps), cfg)
-  training_started = time.perf_counter()
-  while runner.running:
-    done = runner.step()
-    if cfg.wall_limit is not None and time.perf_counter() - training_started >= cfg.wall_limit:
-      runner.drain()
+    # Replications keep their own pace, so a step completes the generations of some of them: one progress
+    # line each time the slowest replication still training completes one, from every replication's latest.
+    self.latest: dict[int, tuple] = {}
+    self.shown: float = 0.0
+    self.checkpointed = {rep.seed: rep.generation if records is not None else -1 for rep in runner.reps}
+    self.frac0 = _fraction(float(np.mean([r.steps for r in runner.reps])), max(r.generation for r in runner.reps), cfg)
+    self.training_started = time.perf_counter()
+
+  @property
+  def running(self) -> bool:
+    return self.runner.running
+
+  def record(self, done: list) -> None:
+    """Logs the generations some replications completed (checkpointing on schedule), prints progress and
+    starts the drain once the wall limit is reached."""
+    cfg, reps = self.cfg, self.runner.reps
+    if cfg.wall_limit is not None and time.perf_counter() - self.training_started >= cfg.wall_limit:
+      self.runner.drain()
     for rep, stats in done:
-      latest[rep.seed] = (rep, stats)
-      log = logs[rep.seed]
+      self.latest[rep.seed] = (rep, stats)
+      log = self.logs[rep.seed]
       log.write("/generation", stats)
       if rep.generation % cfg.checkpoint_every == 0 or not rep.training:
         log.write("/checkpoint", checkpoint.to_message(rep))
-        checkpointed[rep.seed] = rep.generation
+        self.checkpointed[rep.seed] = rep.generation
       log.flush()
-    slowest = min((r.generation for r in runner.reps if r.training), default=None)
-    if done and not cfg.quiet and (slowest is None or slowest > shown):
-      print(_progress(list(latest.values()), cfg, started, frac0), flush=True)
-      shown = np.inf if slowest is None else slowest
-  if runner.draining and any(rep.active for rep in runner.reps):
-    return _stop_unfinished(runner.reps, logs, checkpointed, cfg, out_dir)
-  episodes = runner.best_episodes()
-  start_ns = time.time_ns()
-  for rep in runner.reps:
-    for ep in episodes.get(rep.seed, []):
-      _log_episode(logs[rep.seed], trainer, ep, start_ns)
-  summaries = []
-  for rep in runner.reps:
-    s = rep.summary()
-    bp = rep.best_post.encoded()
-    logs[rep.seed].write("/summary", s | {f"best_post_{k}": bp.get(k) for k in ("theta", "norm_mean", "norm_std")})
-    logs[rep.seed].close()
-    summaries.append(s)
-  tmp = os.path.join(out_dir, "summary.json.tmp")
-  with open(tmp, "w") as f:
-    json.dump({"replications": summaries, "wall_time": time.perf_counter() - started, "device": info["device_name"]}, f, indent=2)
-  os.replace(tmp, os.path.join(out_dir, "summary.json"))
-  if not cfg.quiet:
-    for s in summaries:
-      print(
-        f"seed {s['seed']}: best {s['best_fitness']}, best post-evaluation {s['best_post_fitness']}, {s['steps']} steps, {s['generations']} generations, {s['wall_time']:.1f} s",
-        flush=True,
-      )
-  return summaries
+    slowest = min((r.generation for r in reps if r.training), default=None)
+    if done and not cfg.quiet and (slowest is None or slowest > self.shown):
+      print(self.label + _progress(list(self.latest.values()), cfg, self.started, self.frac0), flush=True)
+      self.shown = np.inf if slowest is None else slowest
+
+  def finish(self) -> list[dict]:
+    """Ends the run: the best policies' episodes, the summaries and summary.json — or, stopped by the wall
+    limit, checkpoints and no summary (see _stop_unfinished). Returns the replications' summaries."""
+    cfg, out_dir, runner, logs = self.cfg, self.out_dir, self.runner, self.logs
+    if runner.draining and any(rep.active for rep in runner.reps):
+      return _stop_unfinished(runner.reps, logs, self.checkpointed, cfg, out_dir)
+    episodes = runner.best_episodes()
+    start_ns = time.time_ns()
+    for rep in runner.reps:
+      for ep in episodes.get(rep.seed, []):
+        _log_episode(logs[rep.seed], runner.trainers[0], ep, start_ns)
+    summaries = []
+    for rep in runner.reps:
+      s = rep.summary()
+      bp = rep.best_post.encoded()
+      logs[rep.seed].write("/summary", s | {f"best_post_{k}": bp.get(k) for k in ("theta", "norm_mean", "norm_std")})
+      logs[rep.seed].close()
+      summaries.append(s)
+    tmp = os.path.join(out_dir, "summary.json.tmp")
+    with open(tmp, "w") as f:
+      json.dump({"replications": summaries, "wall_time": time.perf_counter() - self.started, "device": self.info["device_name"]}, f, indent=2)
+    os.replace(tmp, os.path.join(out_dir, "summary.json"))
+    if not cfg.quiet:
+      for s in summaries:
+        print(
+          f"{self.label}seed {s['seed']}: best {s['best_fitness']}, best post-evaluation {s['best_post_fitness']}, {s['steps']} steps, {s['generations']} generations, {s['wall_time']:.1f} s",
+          flush=True,
+        )
+    return summaries
+
+
+def drive(jobs: list[Job], on_error=None) -> None:
+  """Advances every job's trainers in turn until all jobs are done: each trainer's next control steps are
+  launched right after its last ones are read (and its completed generations logged), so on a GPU the
+  trainers of all jobs run side by side on their own streams. With ``on_error(job, exc)``, a job that
+  raises is dropped and the others go on; without it the exception propagates."""
+  live = list(jobs)
+  while live:
+    for j in list(live):
+      try:
+        for t in j.runner.trainers:
+          out = t.end()
+          if out:
+            j.record(out)
+          t.begin()
+      except Exception as e:
+        if on_error is None:
+          raise
+        on_error(j, e)
+        live.remove(j)
+        continue
+      if not j.running:
+        live.remove(j)
 
 
 def _stop_unfinished(reps: list, logs: dict, checkpointed: dict[int, int], cfg: Config, out_dir: str) -> list[dict]:
