@@ -134,6 +134,10 @@ class Config:
   continues it exactly. For jobs with a time limit (a 10-minute device call, a SLURM slot)."""
   quiet: bool = False
   """No per-generation progress lines."""
+  together: bool = False
+  """Multirun (``-m``) with Hydra's basic launcher: run the sweep's jobs side by side in this one process
+  instead of one after another — every job's trainers take turns, each on its own CUDA stream, so small
+  jobs share the GPU. Results are as if run apart; progress lines are prefixed ``[job N]``."""
   checkpoint_every: int = 10
   """Generations between checkpoints in the log (and one at the end)."""
   resume: str | None = None

@@ -292,6 +292,8 @@ def _stop_unfinished(reps: list, logs: dict, checkpointed: dict[int, int], cfg: 
 
 register()
 FAILED_JOBS: list[str] = []  # multirun jobs that failed, reported after the sweep
+TOGETHER: list[tuple[Job, Path, str]] = []  # together=true: the sweep's jobs (job, its error file, its name), run after it
+BASIC_LAUNCHER = "hydra._internal.core_plugins.basic_launcher.BasicLauncher"
 
 
 class FailureReport(Callback):
@@ -312,14 +314,21 @@ def _app(dcfg: DictConfig) -> None:
     from . import resume
 
     out_dir, job = hc.runtime.output_dir, hc.job.num if hc.mode == RunMode.MULTIRUN else 0
+    records = None
     if cfg.resume:
       records = resume.load(cfg.resume)
-      run(resume.resolve(records, list(hc.overrides.task), cfg.resume_force), cfg.resume, records, job)
+      todo, out_dir = resume.resolve(records, list(hc.overrides.task), cfg.resume_force), cfg.resume
     elif cfg.auto_resume and any(Path(out_dir).glob("seed_*.mcap")) and not resume.finished(out_dir):
       records = resume.load(out_dir)  # a requeued job: continue where it was stopped
-      run(resume.resolve(records, [], False), out_dir, records, job)
+      todo = resume.resolve(records, [], False)
     else:
-      run(cfg, out_dir, job=job)
+      todo = cfg
+    if cfg.together and hc.mode == RunMode.MULTIRUN:
+      if hc.launcher._target_ != BASIC_LAUNCHER:
+        raise ValueError(f"together=true runs the jobs in this process: it needs Hydra's basic launcher, not {hc.launcher._target_}")
+      TOGETHER.append((Job(todo, out_dir, records, job, label=f"[job {job}] "), error_file, " ".join(hc.overrides.task)))
+    else:
+      run(todo, out_dir, records, job)
   except Exception as e:
     if hc.mode != RunMode.MULTIRUN:
       if isinstance(e, ValueError):
@@ -332,6 +341,32 @@ def _app(dcfg: DictConfig) -> None:
     print(f"warpevo-train: job {hc.job.num} ({' '.join(hc.overrides.task)}) failed: {line}", file=sys.stderr)
 
 
+def _run_together() -> None:
+  """The jobs a together=true sweep collected, driven side by side; one job's failure is noted in its dir
+  (error.txt) and reported, the others go on."""
+  entries = {id(j): (j, f, name) for j, f, name in TOGETHER}
+  TOGETHER.clear()
+  dropped: set[int] = set()
+
+  def failed(j: Job, e: Exception) -> None:
+    _, f, name = entries[id(j)]
+    line = f"{type(e).__name__}: {e}".splitlines()[0]
+    f.write_text(line + "\n")
+    number = j.label.strip("[] ").removeprefix("job ")
+    print(f"warpevo-train: job {number} ({name}) failed: {line}", file=sys.stderr)
+    FAILED_JOBS.append(f"job {number} ({f.parent}): {line}")
+    dropped.add(id(j))
+
+  jobs = [j for j, _, _ in entries.values()]
+  drive(jobs, on_error=failed)
+  for j in jobs:
+    if id(j) not in dropped:
+      try:
+        j.finish()
+      except Exception as e:
+        failed(j, e)
+
+
 def main() -> None:
   try:
     check_overrides(sys.argv[1:])
@@ -342,6 +377,8 @@ def main() -> None:
   if resume_dir and not any(a.startswith("hydra.run.dir=") for a in sys.argv):
     sys.argv += [f"hydra.run.dir={resume_dir}", "hydra.output_subdir=null"]  # continue in place, keep its .hydra/
   _app()
+  if TOGETHER:
+    _run_together()
   if FAILED_JOBS:
     print(f"warpevo-train: {len(FAILED_JOBS)} job(s) failed (the others' results are complete):", file=sys.stderr)
     for job in FAILED_JOBS:
