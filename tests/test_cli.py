@@ -65,6 +65,31 @@ def test_multirun_writes_every_job(tmp_path):
   assert not (tmp_path / "runs").exists()
 
 
+def test_together_runs_the_jobs_side_by_side_with_the_same_results(tmp_path):
+  """together=true: the sweep's jobs train in one process, taking turns; each job's results equal those of
+  the same sweep run job after job, and its progress lines carry its number."""
+  sweep = ["-m", "seed=1,3", "strategy=paired,per_behaviour", *TINY]
+  a = cli([*sweep, "together=true", "quiet=false", f"hydra.sweep.dir={tmp_path / 'together'}"], tmp_path)
+  b = cli([*sweep, f"hydra.sweep.dir={tmp_path / 'apart'}"], tmp_path)
+  assert a.returncode == 0 and b.returncode == 0, a.stderr + b.stderr
+  for job in range(4):
+    sa, sb = (json.loads((tmp_path / d / str(job) / "summary.json").read_text())["replications"] for d in ("together", "apart"))
+    for s in sa + sb:
+      s.pop("wall_time")
+    assert sa == sb
+  lines = a.stdout.splitlines()
+  assert any(line.startswith("[job 3] gen ") for line in lines)
+  first_done = next(i for i, line in enumerate(lines) if "seed 1: best" in line)
+  assert any(line.startswith("[job 3] gen ") for line in lines[:first_done])  # job 3 trained before job 0 finished
+
+
+def test_together_needs_the_basic_launcher(tmp_path):
+  p = cli(["-m", "seed=1,2", *TINY, "together=true", "hydra/launcher=multi_gpu", f"hydra.sweep.dir={tmp_path}"], tmp_path)
+  assert "together=true runs the jobs in this process: it needs Hydra's basic launcher" in p.stderr
+  assert p.returncode != 0
+  assert not list(tmp_path.glob("*/summary.json"))
+
+
 def test_progress_prints_one_line_per_generation_of_the_slowest_replication(tmp_path, capsys):
   """Replications keep their own pace, yet the progress shows one line per generation (when the slowest
   replication still training completes one), numbered 1, 2, 3."""
