@@ -104,3 +104,19 @@ def test_resume_refuses_changes_and_bad_dirs(uninterrupted, tmp_path):
   (d / "seed_1.mcap").write_bytes(b"junk")
   with pytest.raises(UsageError, match="not a readable warpevo log"):
     check_overrides([f"resume={d}"])
+
+
+def test_multirun_resume_together_continues_each_dir_exactly(uninterrupted, tmp_path):
+  """``-m resume=DIR,… together=true`` continues every listed run in place, side by side."""
+  d = tmp_path / "limited"
+  p = subprocess.run([sys.executable, "-m", "warpevo", *ARGS, "wall_limit=1e-9", f"hydra.run.dir={d}"], capture_output=True, text=True, timeout=600)
+  assert p.returncode == 0, p.stderr
+  p = subprocess.run(
+    [sys.executable, "-m", "warpevo", "-m", f"resume={d}", "together=true", "wall_limit=null", f"hydra.sweep.dir={tmp_path / 'sweep'}"],
+    capture_output=True,
+    text=True,
+    timeout=600,
+  )
+  assert p.returncode == 0, p.stderr
+  assert final(d) == final(uninterrupted)
+  assert not list((tmp_path / "sweep").glob("*/.hydra"))

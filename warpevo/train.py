@@ -374,8 +374,11 @@ def main() -> None:
     print(f"warpevo-train: error: {e}", file=sys.stderr)
     raise SystemExit(2) from None
   resume_dir = next((a.split("=", 1)[1] for a in sys.argv[1:] if a.startswith("resume=")), None)
-  if resume_dir and not any(a.startswith("hydra.run.dir=") for a in sys.argv):
+  multirun = any(a in ("-m", "--multirun") for a in sys.argv[1:])
+  if resume_dir and not multirun and not any(a.startswith("hydra.run.dir=") for a in sys.argv):
     sys.argv += [f"hydra.run.dir={resume_dir}", "hydra.output_subdir=null"]  # continue in place, keep its .hydra/
+  elif resume_dir and multirun:
+    sys.argv += ["hydra.output_subdir=null"]  # each job continues in its resume dir; the sweep dir gets no job configs
   _app()
   if TOGETHER:
     _run_together()
