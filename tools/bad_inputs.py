@@ -6,7 +6,7 @@ a file that is not MCAP, ``{dir}/cut.mcap`` a log cut after its first bytes."""
 ES_KEYS = (
   "es.beta1, es.beta2, es.epsilon, es.lr, es.name, es.normalizer_all, es.normalizer_fraction, es.normalizer_var_floor, es.pairs, es.sigma, es.weight_decay"
 )
-TOP_KEYS = "auto_resume, budget_steps, checkpoint_every, device, env, es, experiment, max_generations, network, physics, quiet, replications, resume, resume_force, rollout, seed, strategy, wall_limit"
+TOP_KEYS = "auto_resume, budget_steps, checkpoint_every, device, env, es, experiment, max_generations, network, physics, quiet, replications, resume, resume_force, rollout, seed, strategy, together, wall_limit"
 
 # (program, arguments, the error line after "<program>: error: ")
 CASES: list[tuple[str, list[str], str]] = [
@@ -24,6 +24,7 @@ CASES: list[tuple[str, list[str], str]] = [
   ("warpevo-train", ["replications=0"], "replications=0 must be > 0"),
   ("warpevo-train", ["max_generations=0"], "max_generations=0 must be > 0"),
   ("warpevo-train", ["wall_limit=0"], "wall_limit=0.0 must be > 0"),
+  ("warpevo-train", ["rollout.streams=0"], "rollout.streams=0 must be > 0"),
   ("warpevo-train", ["es.beta1=1"], "es.beta1=1.0, es.beta2=0.999 must be in [0, 1)"),
   ("warpevo-train", ["es.normalizer_fraction=1.5"], "es.normalizer_fraction=1.5 must be in (0, 1]"),
   ("warpevo-train", ["es.pairs=abc"], "Error merging override es.pairs=abc: Value 'abc' of type 'str' could not be converted to Integer"),
