@@ -135,6 +135,23 @@ def test_report(runs, capsys):
   assert report.main([str(runs / "nowhere")]) == 2
 
 
+def test_report_curves_stop_where_every_replication_has_data():
+  """The mean ± sd band of a condition ends at the steps its shortest run reached (a cut run's survivors
+  alone would make another mean)."""
+  from types import SimpleNamespace
+
+  def rec(points):
+    return SimpleNamespace(generations=[{"steps": s, "best_post_fitness": f} for s, f in points])
+
+  a = rec([(100, 10.0), (200, 20.0), (300, 30.0)])
+  b = rec([(100, 30.0), (200, 40.0)])
+  grid, mean, sd = report.band([a, b], points=3)
+  np.testing.assert_array_equal(grid, [0.0, 100.0, 200.0])
+  assert np.isnan(mean[0])  # before any post-evaluation
+  np.testing.assert_allclose(mean[1:], [20.0, 30.0])
+  np.testing.assert_allclose(sd[1:], [10.0, 10.0])
+
+
 def test_replay_reproduces_logged_post_evaluation(runs, tmp_path):
   res = replay.replay(str(runs / "paired" / "seed_1.mcap"), str(tmp_path), "cpu", episodes=4, draw=True)
   assert res["post_evaluation_fitness"] == pytest.approx(res["logged_best_post_fitness"], abs=1e-9)

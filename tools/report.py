@@ -4,7 +4,8 @@ Finds every ``seed_*.mcap`` under the given directories (a run dir, a multirun d
 replications by condition (env, network, strategy), and writes into ``--out`` (default ``DIR/report``):
 ``report.md`` (per condition n, mean, population sd, median of best post-evaluation fitness, the paper's
 numbers where the condition matches, Mann–Whitney U, p and rank-biserial effect size between conditions
-of the same env), ``curves.png`` (best post-evaluation fitness over steps, mean ± sd band per condition)
+of the same env), ``curves.png`` (best post-evaluation fitness over steps, mean ± sd band per condition, up
+to the steps all its replications reached)
 and ``boxplot.png``.
 """
 
@@ -57,6 +58,16 @@ def curve(rec: RunRecord, grid: np.ndarray) -> np.ndarray:
   return out
 
 
+def band(recs: list[RunRecord], points: int = 200) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+  """(steps, mean, sd) of the replications' best post-evaluation curves, up to the steps every one of them
+  reached: beyond, a mean over the replications still running would be another sample (cut runs)."""
+  grid = np.linspace(0, min(r.generations[-1]["steps"] for r in recs), points)
+  ys = np.array([curve(r, grid) for r in recs])
+  with warnings.catch_warnings():  # before its first post-evaluation a replication's curve is NaN
+    warnings.simplefilter("ignore", RuntimeWarning)
+    return grid, np.nanmean(ys, 0), np.nanstd(ys, 0)
+
+
 def figures(groups: dict, out: Path) -> list[str]:
   import matplotlib
 
@@ -70,12 +81,7 @@ def figures(groups: dict, out: Path) -> list[str]:
     for key, recs in groups.items():
       if key[0] != env:
         continue
-      top = max(r.generations[-1]["steps"] for r in recs)
-      grid = np.linspace(0, top, 200)
-      ys = np.array([curve(r, grid) for r in recs])
-      with warnings.catch_warnings():  # grid points no replication reached yet are NaN
-        warnings.simplefilter("ignore", RuntimeWarning)
-        mean, sd = np.nanmean(ys, 0), np.nanstd(ys, 0)
+      grid, mean, sd = band(recs)
       (line,) = ax.plot(grid / 1e6, mean, label=f"{key[1]} / {key[2]} (n={len(recs)})")
       ax.fill_between(grid / 1e6, mean - sd, mean + sd, color=line.get_color(), alpha=0.2)
     ax.set_title(env)
