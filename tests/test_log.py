@@ -161,6 +161,19 @@ def test_replay_reproduces_logged_post_evaluation(runs, tmp_path):
   assert np.asarray(res["behaviour_matrix"]).shape == (2, 2)
 
 
+def test_replay_of_a_cut_run_uses_its_last_checkpoint(runs, tmp_path):
+  """A run cut before its summary (killed, or stopped by wall_limit) replays the best post-evaluated policy
+  of its last checkpoint and reproduces that checkpoint's fitness (CPU)."""
+  data = (runs / "paired" / "seed_1.mcap").read_bytes()
+  cut = tmp_path / "cut.mcap"
+  cut.write_bytes(data[: int(len(data) * 0.6)])
+  rec = read(str(cut))
+  assert rec.summary is None and rec.checkpoints
+  res = replay.replay(str(cut), str(tmp_path / "out"), "cpu", episodes=4, draw=False)
+  assert res["logged_best_post_fitness"] == rec.checkpoints[-1]["best"]["best_post"]["fitness"]
+  assert res["post_evaluation_fitness"] == pytest.approx(res["logged_best_post_fitness"], abs=1e-9)
+
+
 def test_behaviour_matrix_of_a_hand_built_policy():
   """A policy that earns term 0 when commanded 1 and term 1 when commanded 2 is perfectly differentiated."""
   weights = np.array([[1.0, 0.0], [0.0, 1.0]])

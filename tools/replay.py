@@ -26,15 +26,16 @@ from warpevo.log.reader import read
 FRAMES = 8  # filmstrip frames
 
 
-def best_policy(rec) -> tuple[np.ndarray, np.ndarray, np.ndarray] | None:
-  """(theta, norm mean, norm std) of the best post-evaluation: the summary's, else the last checkpoint's."""
+def best_policy(rec) -> tuple[np.ndarray, np.ndarray, np.ndarray, float] | None:
+  """(theta, norm mean, norm std, logged fitness) of the best post-evaluation: the summary's, else (a cut
+  run) the last checkpoint's."""
   if rec.summary and rec.summary.get("best_post_theta"):
     s = rec.summary
-    return decode(s["best_post_theta"]), decode(s["best_post_norm_mean"]), decode(s["best_post_norm_std"])
+    return decode(s["best_post_theta"]), decode(s["best_post_norm_mean"]), decode(s["best_post_norm_std"]), s["best_post_fitness"]
   for ck in reversed(rec.checkpoints):
     b = ck["best"]["best_post"]
     if "theta" in b:
-      return decode(b["theta"]), decode(b["norm_mean"]), decode(b["norm_std"])
+      return decode(b["theta"]), decode(b["norm_mean"]), decode(b["norm_std"]), b["fitness"]
   return None
 
 
@@ -95,7 +96,7 @@ def replay(path: str, out: str | None, device: str, episodes: int, draw: bool) -
   policy = best_policy(rec)
   if policy is None:
     raise ValueError(f"{path!r} holds no post-evaluated policy yet")
-  theta, mean, std = policy
+  theta, mean, std, logged = policy
   cfg = from_dict(rec.config)
   env = get_env(cfg.env.name)
   layout = EnvLayout.read(env, physics.load_model(env, cfg.physics), cfg.physics.substeps)
@@ -125,7 +126,7 @@ def replay(path: str, out: str | None, device: str, episodes: int, draw: bool) -
     "run": path,
     "post_evaluation_returns": res.returns[:post].tolist(),
     "post_evaluation_fitness": float(res.returns[:post].mean()),
-    "logged_best_post_fitness": rec.summary["best_post_fitness"] if rec.summary else None,
+    "logged_best_post_fitness": logged,
     "lengths": res.lengths.tolist(),
     "behaviour_matrix": m.tolist(),
     "differentiation": analysis.differentiation(m),
