@@ -10,6 +10,8 @@ Prints ``case.metric value`` lines. Cases:
 - ``study``: wall time per generation at the study's population for R replications side by side, and the
   fraction of it spent in physics, policy, the other kernels, launches/syncs, transfers, numpy ES, Python
   (``--streams S``: the replications split into S batches on S CUDA streams).
+- ``streams``: K rollouts of nworld worlds, each on its own CUDA stream, all launched before any is waited
+  for, against one alone: how far small batches overlap on one GPU (``--streams K``).
 - ``ttf``: time to fitness — one replication with P pairs trained for a fixed wall time; when its best
   post-evaluation fitness first reaches the study's levels (``--curves`` saves the curves, ``--plot`` draws them).
 Compile time is reported apart (``*.compile_s``).
@@ -188,6 +190,42 @@ def study(replications: int, device: str, generations: int, env_name: str, pairs
     emit(case, f"fraction.{name}", sec / wall)
 
 
+def streams_overlap(env_name: str, nworld: int, k: int, device: str, chunks: int = 20, repeats: int = 3) -> None:
+  """ms per control step of one rollout alone and of k rollouts on k streams side by side (termination
+  off: every world live), and the throughput gain k · alone / together."""
+  case = f"streams.{env_name}.n{nworld}.K{k}"
+  env = dataclasses.replace(get_env(env_name), z_fall=-1e9, pitch_limit=1e9)
+  pcfg, ecfg = PhysicsConfig(), EnvConfig(name=env_name, max_steps=10**9)
+  L = EnvLayout.read(env, physics.load_model(env, pcfg), pcfg.substeps)
+  net = NetworkSpec.build(NetworkConfig(hidden=env.hidden), L.nobs, L.nact)
+  rollouts = []
+  for i in range(k):
+    r = Rollout(env, ecfg, pcfg, net, nworld, device, RolloutConfig(check_every=10))
+    rng = np.random.default_rng(i)
+    seeds = np.arange(nworld)
+    r.reset(net.init(rng) + 0.02 * rng.standard_normal((nworld, net.nparam)), seeds % 2, seeds, seeds, action_noise=0.01)
+    r.advance()  # captures
+    rollouts.append(r)
+
+  def seconds(rs: list[Rollout]) -> float:
+    best = np.inf
+    for _ in range(repeats + 1):  # the first warms up
+      t0 = time.perf_counter()
+      for _ in range(chunks):
+        for r in rs:
+          r.launch()
+        for r in rs:
+          r.wait()
+      best = min(best, time.perf_counter() - t0)
+    return best
+
+  alone, together = seconds(rollouts[:1]), seconds(rollouts)
+  steps = chunks * rollouts[0].chunk
+  emit(case, "ms_per_control_step_alone", 1e3 * alone / steps)
+  emit(case, "ms_per_control_step_together", 1e3 * together / steps)
+  emit(case, "throughput_gain", k * alone / together)
+
+
 def time_to_fitness(env_name: str, pairs: int, lr: float, seconds: float, device: str, levels: list[float], curves: dict) -> None:
   """Trains one replication with `pairs` pairs for `seconds` of wall time (after compiling); reports the
   wall time at which the best post-evaluation fitness first reaches each level."""
@@ -236,14 +274,14 @@ def plot_curves(curves_json: str, png: str) -> None:
 
 def main() -> None:
   p = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-  p.add_argument("--case", choices=("throughput", "study", "ttf"), nargs="+", default=["throughput"])
+  p.add_argument("--case", choices=("throughput", "study", "streams", "ttf"), nargs="+", default=["throughput"])
   p.add_argument("--env", nargs="+", default=["hopper", "ant"], choices=("hopper", "ant"))
   p.add_argument("--nworld", nargs="+", type=int, default=[1024, 8192, 32768, 65536])
   p.add_argument("--replications", nargs="+", type=int, default=[1, 11, 22, 64])
   p.add_argument("--generations", type=int, default=5)
   p.add_argument("--pairs", nargs="+", type=int, default=[20], help="antithetic pairs per replication (study, ttf)")
   p.add_argument("--check-every", nargs="+", type=int, default=[RolloutConfig.check_every], help="rollout.check_every (study case)")
-  p.add_argument("--streams", nargs="+", type=int, default=[RolloutConfig.streams], help="rollout.streams (study case)")
+  p.add_argument("--streams", nargs="+", type=int, default=[RolloutConfig.streams], help="rollout.streams (study case); K (streams case)")
   p.add_argument("--lr", nargs="+", type=float, default=[0.01], help="Adam stepsizes (ttf case)")
   p.add_argument("--seconds", type=float, default=60.0, help="wall time per run (ttf case)")
   p.add_argument("--levels", nargs="+", type=float, default=[1137.19, 1382.38], help="fitness levels (ttf; the study's Hopper means)")
@@ -268,6 +306,11 @@ def main() -> None:
         for k in a.check_every:
           for streams in a.streams:
             study(R, device, a.generations, a.env[0], pairs, a.steps, a.repeats, k, streams)
+  if "streams" in a.case:
+    for env in a.env:
+      for n in a.nworld:
+        for k in a.streams:
+          streams_overlap(env, n, k, device)
   if "ttf" in a.case:
     curves: dict = {}
     for pairs in a.pairs:
