@@ -84,6 +84,20 @@ def test_wall_limit_stops_cleanly_and_resume_continues_exactly(uninterrupted, tm
   assert final(uninterrupted) == final(d)
 
 
+def test_wall_limit_with_streams_stops_every_trainer_and_resumes_in_one(uninterrupted, tmp_path):
+  """rollout.streams=2 (the two replications in two trainers): the wall limit drains both; resumed with
+  one stream the run ends as the uninterrupted one-stream run."""
+  d = tmp_path / "streams"
+  p = subprocess.run(
+    [sys.executable, "-m", "warpevo", *ARGS, "rollout.streams=2", "wall_limit=1e-9", f"hydra.run.dir={d}"], capture_output=True, text=True, timeout=600
+  )
+  assert p.returncode == 0, p.stderr
+  records = resume.load(str(d))
+  assert [r.checkpoints[-1]["generation"] for r in records.values()] == [1, 1] and not (d / "summary.json").exists()
+  run(resume.resolve(records, ["wall_limit=null", "rollout.streams=1"], False), str(d), records)
+  assert final(uninterrupted) == final(d)
+
+
 def test_resume_refuses_changes_and_bad_dirs(uninterrupted, tmp_path):
   with pytest.raises(UsageError, match="already finished"):
     check_overrides([f"resume={uninterrupted}"])
