@@ -262,11 +262,7 @@ def drive(jobs: list[Job], on_error=None) -> None:
   while live:
     for j in list(live):
       try:
-        for t in j.runner.trainers:
-          out = t.end()
-          if out:
-            j.record(out)
-          t.begin()
+        j.runner.turn(j.record)
       except Exception as e:
         if on_error is None:
           raise

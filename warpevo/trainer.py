@@ -390,8 +390,6 @@ class Runner:
     self.trainers = [Trainer(cfg, device, [cfg.seed + int(k) for k in g]) for g in groups]
     self.reps = [r for t in self.trainers for r in t.reps]
     self.nworld = sum(t.rollout.nworld for t in self.trainers)
-    self._turn = 0
-    self._relaunch: list[Trainer] = []
 
   @property
   def running(self) -> bool:
@@ -406,23 +404,23 @@ class Runner:
   def draining(self) -> bool:
     return any(t.draining for t in self.trainers)
 
-  def step(self) -> list[tuple[Replication, dict]]:
-    """Waits for the trainers in turn, relaunching each at once, until some replication completes a
-    generation or none runs; returns the statistics of each that completed one. The trainer that
-    returned them starts its next generations at the next call, once the caller has logged (and maybe
-    checkpointed) the replications' state: starting draws from their RNGs."""
-    for t in self._relaunch:
-      t.begin()
-    self._relaunch = []
-    while self.running:
-      t = self.trainers[self._turn]
-      self._turn = (self._turn + 1) % len(self.trainers)
+  def turn(self, record) -> None:
+    """One turn of every trainer: wait for its control steps, hand the generations completed in them to
+    ``record(list of (replication, statistics))`` — to log and checkpoint them before the trainer's next
+    start draws from the replications' RNGs — and launch its next control steps."""
+    for t in self.trainers:
       out = t.end()
       if out:
-        self._relaunch.append(t)
-        return out
+        record(out)
       t.begin()
-    return []
+
+  def step(self) -> list[tuple[Replication, dict]]:
+    """Turns until some replication completes a generation or none runs; returns the statistics of each
+    that completed one (their next generations already started: to checkpoint, use ``turn``)."""
+    out: list[tuple[Replication, dict]] = []
+    while self.running and not out:
+      self.turn(out.extend)
+    return out
 
   def best_episodes(self) -> dict[int, list[dict]]:
     """Trainer.best_episodes of every trainer, by seed."""
