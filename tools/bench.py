@@ -69,22 +69,26 @@ def stage_costs(r: Rollout, device: str, steps: int, repeats: int) -> dict[str, 
   return {name: _timed_graph(fn, device, steps, repeats) for name, fn in r.stages().items()}
 
 
-def throughput(env_name: str, nworld: int, device: str, steps: int, repeats: int) -> None:
-  case = f"throughput.{env_name}.n{nworld}"
+def live_rollout(env_name: str, nworld: int, device: str, check_every: int, seed: int = 0) -> Rollout:
+  """A rollout with termination off (every world stays live), reset with random policies around a fresh
+  initialisation: equal physics work in every world and every step."""
   env = dataclasses.replace(get_env(env_name), z_fall=-1e9, pitch_limit=1e9)
   pcfg = PhysicsConfig()
-  ecfg = EnvConfig(name=env_name, max_steps=10**9)
-  mjm = physics.load_model(env, pcfg)
-  L = EnvLayout.read(env, mjm, pcfg.substeps)
+  L = EnvLayout.read(env, physics.load_model(env, pcfg), pcfg.substeps)
   net = NetworkSpec.build(NetworkConfig(hidden=env.hidden), L.nobs, L.nact)
-  t0 = time.perf_counter()
-  r = Rollout(env, ecfg, pcfg, net, nworld, device, RolloutConfig(check_every=steps))
-  rng = np.random.default_rng(0)
-  theta = net.init(rng)
-  params = theta + 0.02 * rng.standard_normal((nworld, net.nparam))
+  r = Rollout(env, EnvConfig(name=env_name, max_steps=10**9), pcfg, net, nworld, device, RolloutConfig(check_every=check_every))
+  rng = np.random.default_rng(seed)
   seeds = np.arange(nworld)
-  r.reset(params, seeds % 2, seeds, seeds, action_noise=0.01)
-  wp.synchronize_device(device)  # the reset ran on the rollout's stream; the bench launches on the default one
+  r.reset(net.init(rng) + 0.02 * rng.standard_normal((nworld, net.nparam)), seeds % 2, seeds, seeds, action_noise=0.01)
+  wp.synchronize_device(device)  # the reset ran on the rollout's stream; the throughput case launches on the default one
+  return r
+
+
+def throughput(env_name: str, nworld: int, device: str, steps: int, repeats: int) -> None:
+  case = f"throughput.{env_name}.n{nworld}"
+  t0 = time.perf_counter()
+  r = live_rollout(env_name, nworld, device, steps)
+  L = r.layout
   # One untimed pass records the controls the policy applies at every step (and compiles).
   ctrl_log = wp.zeros((steps, nworld, L.nact), dtype=wp.float32, device=device)
   with wp.ScopedDevice(device):
@@ -110,7 +114,7 @@ def throughput(env_name: str, nworld: int, device: str, steps: int, repeats: int
   sec_rollout = _timed_graph(rollout_steps, device, 1, repeats, before=r.start) / steps
   sec_raw = _timed_graph(raw_steps, device, 1, repeats, before=r.start) / steps
   emit(case, "raw_control_steps_per_s", nworld / sec_raw)
-  emit(case, "raw_physics_steps_per_s", nworld * pcfg.substeps / sec_raw)
+  emit(case, "raw_physics_steps_per_s", nworld * r.substeps / sec_raw)
   emit(case, "rollout_control_steps_per_s", nworld / sec_rollout)
   emit(case, "us_per_world_step", 1e6 * sec_rollout / nworld)
   emit(case, "ratio", sec_raw / sec_rollout)
@@ -194,18 +198,9 @@ def streams_overlap(env_name: str, nworld: int, k: int, device: str, chunks: int
   """ms per control step of one rollout alone and of k rollouts on k streams side by side (termination
   off: every world live), and the throughput gain k · alone / together."""
   case = f"streams.{env_name}.n{nworld}.K{k}"
-  env = dataclasses.replace(get_env(env_name), z_fall=-1e9, pitch_limit=1e9)
-  pcfg, ecfg = PhysicsConfig(), EnvConfig(name=env_name, max_steps=10**9)
-  L = EnvLayout.read(env, physics.load_model(env, pcfg), pcfg.substeps)
-  net = NetworkSpec.build(NetworkConfig(hidden=env.hidden), L.nobs, L.nact)
-  rollouts = []
-  for i in range(k):
-    r = Rollout(env, ecfg, pcfg, net, nworld, device, RolloutConfig(check_every=10))
-    rng = np.random.default_rng(i)
-    seeds = np.arange(nworld)
-    r.reset(net.init(rng) + 0.02 * rng.standard_normal((nworld, net.nparam)), seeds % 2, seeds, seeds, action_noise=0.01)
+  rollouts = [live_rollout(env_name, nworld, device, 10, seed=i) for i in range(k)]
+  for r in rollouts:
     r.advance()  # captures
-    rollouts.append(r)
 
   def seconds(rs: list[Rollout]) -> float:
     best = np.inf
