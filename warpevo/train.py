@@ -149,7 +149,7 @@ class Job:
     from .trainer import Runner
 
     validate(cfg)
-    self.cfg, self.out_dir, self.label = cfg, out_dir, label
+    self.cfg, self.out_dir, self.job, self.label = cfg, out_dir, job, label
     device = resolve(cfg.device, job)
     os.makedirs(out_dir, exist_ok=True)
     if records is not None and os.path.exists(os.path.join(out_dir, "summary.json")):
@@ -332,9 +332,15 @@ def _app(dcfg: DictConfig) -> None:
         raise SystemExit(2) from None
       raise
     # One job's failure must not cost the others their results: note it in its dir and go on.
-    line = f"{type(e).__name__}: {e}".splitlines()[0]
-    error_file.write_text(line + "\n")
-    print(f"warpevo-train: job {hc.job.num} ({' '.join(hc.overrides.task)}) failed: {line}", file=sys.stderr)
+    _note_failure(error_file, hc.job.num, " ".join(hc.overrides.task), e)
+
+
+def _note_failure(error_file: Path, job: int, name: str, e: Exception) -> str:
+  """Writes a failed sweep job's one-line error into its dir's error.txt and says so; returns the line."""
+  line = f"{type(e).__name__}: {e}".splitlines()[0]
+  error_file.write_text(line + "\n")
+  print(f"warpevo-train: job {job} ({name}) failed: {line}", file=sys.stderr)
+  return line
 
 
 def _run_together() -> None:
@@ -346,11 +352,8 @@ def _run_together() -> None:
 
   def failed(j: Job, e: Exception) -> None:
     _, f, name = entries[id(j)]
-    line = f"{type(e).__name__}: {e}".splitlines()[0]
-    f.write_text(line + "\n")
-    number = j.label.strip("[] ").removeprefix("job ")
-    print(f"warpevo-train: job {number} ({name}) failed: {line}", file=sys.stderr)
-    FAILED_JOBS.append(f"job {number} ({f.parent}): {line}")
+    line = _note_failure(f, j.job, name, e)
+    FAILED_JOBS.append(f"job {j.job} ({f.parent}): {line}")  # as FailureReport lists the sweep's error files
     dropped.add(id(j))
 
   jobs = [j for j, _, _ in entries.values()]
