@@ -6,7 +6,8 @@ Prints ``case.metric value`` lines. Cases:
   with the controls the rollout applied replayed: the same trajectories), both captured as graphs of the
   same length. Termination is disabled for this case (every world stays live), so the ratio compares equal
   physics work.
-  Each stage of the control step is also timed alone (``stage.*``: the per-stage tree, µs per world-step).
+  Each stage of the control step is also timed alone (``stage.*``: the per-stage tree, µs per world-step),
+  and the kernel launches per control step are counted (``launches_per_control_step``, ``us_per_launch``).
 - ``study``: wall time per generation at the study's population for R replications side by side, and the
   fraction of it spent in physics, policy, the other kernels, launches/syncs, transfers, numpy ES, Python
   (``--streams S``: the replications split into S batches on S CUDA streams).
@@ -24,6 +25,7 @@ Compile time is reported apart (``*.compile_s``).
 from __future__ import annotations
 
 import argparse
+import contextlib
 import dataclasses
 import json
 import time
@@ -69,6 +71,28 @@ def stage_costs(r: Rollout, device: str, steps: int, repeats: int) -> dict[str, 
   return {name: _timed_graph(fn, device, steps, repeats) for name, fn in r.stages().items()}
 
 
+@contextlib.contextmanager
+def counted_launches():
+  """Counts the kernel launches (``wp.launch``/``wp.launch_tiled`` of non-empty dims) made inside the block,
+  MJWarp's included: yields a one-element list holding the count."""
+  count, originals = [0], {name: getattr(wp, name) for name in ("launch", "launch_tiled")}
+
+  def counting(original):
+    def launch(kernel, *args, **kwargs):
+      count[0] += int(np.prod(kwargs.get("dim", args[0] if args else 0))) > 0
+      return original(kernel, *args, **kwargs)
+
+    return launch
+
+  for name, original in originals.items():
+    setattr(wp, name, counting(original))
+  try:
+    yield count
+  finally:
+    for name, original in originals.items():
+      setattr(wp, name, original)
+
+
 def live_rollout(env_name: str, nworld: int, device: str, check_every: int, seed: int = 0) -> Rollout:
   """A rollout with termination off (every world stays live), reset with random policies around a fresh
   initialisation: equal physics work in every world and every step."""
@@ -91,7 +115,9 @@ def throughput(env_name: str, nworld: int, device: str, steps: int, repeats: int
   L = r.layout
   # One untimed pass records the controls the policy applies at every step (and compiles).
   ctrl_log = wp.zeros((steps, nworld, L.nact), dtype=wp.float32, device=device)
-  with wp.ScopedDevice(device):
+  # It also counts the kernels launched per control step (MJWarp's solver loop runs its data-dependent
+  # iterations): at small batches each costs a near-fixed latency, which sets the floor of a control step.
+  with wp.ScopedDevice(device), counted_launches() as launches:
     for t in range(steps):
       r.control_step()
       wp.copy(ctrl_log[t], r.d.ctrl)
@@ -118,6 +144,8 @@ def throughput(env_name: str, nworld: int, device: str, steps: int, repeats: int
   emit(case, "rollout_control_steps_per_s", nworld / sec_rollout)
   emit(case, "us_per_world_step", 1e6 * sec_rollout / nworld)
   emit(case, "ratio", sec_raw / sec_rollout)
+  emit(case, "launches_per_control_step", launches[0] / steps)
+  emit(case, "us_per_launch", 1e6 * sec_rollout * steps / launches[0])
   # The per-stage tree: each stage timed alone. Physics alone continues from the last state with the last
   # controls held — the baseline of runs 1–2 in BENCHMARKS.md; held controls let MJWarp's solver converge in
   # fewer iterations, so that baseline is cheaper than the physics the rollout runs.

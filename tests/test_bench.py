@@ -1,0 +1,37 @@
+"""tools/bench.py: the launch counter counts what was launched, and the throughput case runs end to end."""
+
+import importlib.util
+import pathlib
+
+import numpy as np
+import warp as wp
+
+_spec = importlib.util.spec_from_file_location("bench", pathlib.Path(__file__).parents[1] / "tools" / "bench.py")
+assert _spec is not None and _spec.loader is not None
+bench = importlib.util.module_from_spec(_spec)
+_spec.loader.exec_module(bench)
+
+
+@wp.kernel
+def _add_one(a: wp.array(dtype=float)):
+  a[wp.tid()] += 1.0
+
+
+def test_counted_launches_counts_nonempty_launches_and_restores_warp():
+  a = wp.zeros(3, dtype=float, device="cpu")
+  original = wp.launch
+  with bench.counted_launches() as n:
+    for _ in range(3):
+      wp.launch(_add_one, dim=3, inputs=[a], device="cpu")
+    wp.launch(_add_one, 0, inputs=[a], device="cpu")  # an empty launch runs nothing and is not counted
+  assert n == [3] and wp.launch is original
+  assert np.array_equal(a.numpy(), [3.0, 3.0, 3.0])
+
+
+def test_throughput_case_reports_every_metric(capsys):
+  bench.throughput("hopper", 4, "cpu", steps=2, repeats=1)
+  out = dict(line.rsplit(" ", 1) for line in capsys.readouterr().out.splitlines() if line.startswith("throughput."))
+  for metric in ("ratio", "raw_control_steps_per_s", "launches_per_control_step", "us_per_launch", "stage.physics.us_per_world_step"):
+    assert float(out[f"throughput.hopper.n4.{metric}"]) > 0, metric
+  # Four substeps of MJWarp (dozens of kernels each) plus warpevo's own launches.
+  assert float(out["throughput.hopper.n4.launches_per_control_step"]) > 4 * 50
