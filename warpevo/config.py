@@ -106,7 +106,9 @@ class RolloutConfig:
   streams: int = 1
   """Split the replications into this many batches, each with its own rollout on its own CUDA stream, run in
   turn: while the host waits for one or takes its ES steps, the others' control steps run on the GPU (small
-  batches leave most of it idle). Capped at ``replications``; results do not depend on it."""
+  batches leave most of it idle). Capped at ``replications``; results do not depend on it. For the study's 11
+  Hopper replications 4 measured 24% slower than 1 on an H100 (BENCHMARKS.md): one batch costs a control
+  step's latency once, several pay it each."""
 
 
 @dataclass
