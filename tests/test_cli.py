@@ -114,3 +114,45 @@ def test_progress_eta_counts_only_this_process_pace():
   assert 39 <= eta <= 41, line  # 10 s for 10% of the budget, 40% left
   fresh = float(train._progress([(None, stats)], cfg, time.perf_counter() - 10.0).rsplit("ETA", 1)[1].split()[0])
   assert 6 <= fresh <= 7.5  # 10 s for 60%: 6.7 s left
+
+
+def test_together_notes_a_failed_job_and_finishes_the_others(tmp_path, monkeypatch, capsys):
+  """A together job that raises while training, or while finishing, gets its error.txt and a FAILED_JOBS line;
+  the other jobs train on and finish, and a job that failed in training is not finished."""
+  from warpevo import train
+
+  class FakeJob:
+    def __init__(self, job, fail_turn=None, fail_finish=False):
+      self.job, self.turns, self.finished, self.fail_turn, self.fail_finish = job, 0, False, fail_turn, fail_finish
+      self.runner = self
+
+    def record(self, done):
+      pass
+
+    def turn(self, record):
+      self.turns += 1
+      if self.turns == self.fail_turn:
+        raise RuntimeError(f"job {self.job} broke")
+
+    @property
+    def running(self):
+      return self.turns < 3
+
+    def finish(self):
+      if self.fail_finish:
+        raise ValueError("cannot finish")
+      self.finished = True
+
+  jobs = [FakeJob(0, fail_turn=2), FakeJob(1), FakeJob(2, fail_finish=True)]
+  for j in jobs:
+    (tmp_path / str(j.job)).mkdir()
+  monkeypatch.setattr(train, "FAILED_JOBS", [])
+  monkeypatch.setattr(train, "TOGETHER", [(j, tmp_path / str(j.job) / "error.txt", f"seed={j.job}") for j in jobs])
+  train._run_together()
+  assert [j.turns for j in jobs] == [2, 3, 3] and [j.finished for j in jobs] == [False, True, False]
+  assert (tmp_path / "0" / "error.txt").read_text() == "RuntimeError: job 0 broke\n"
+  assert (tmp_path / "2" / "error.txt").read_text() == "ValueError: cannot finish\n"
+  assert not (tmp_path / "1" / "error.txt").exists()
+  assert train.FAILED_JOBS == [f"job 0 ({tmp_path / '0'}): RuntimeError: job 0 broke", f"job 2 ({tmp_path / '2'}): ValueError: cannot finish"]
+  assert "warpevo-train: job 0 (seed=0) failed: RuntimeError: job 0 broke" in capsys.readouterr().err
+  assert train.TOGETHER == []

@@ -346,20 +346,19 @@ def _note_failure(error_file: Path, job: int, name: str, e: Exception) -> str:
 def _run_together() -> None:
   """The jobs a together=true sweep collected, driven side by side; one job's failure is noted in its dir
   (error.txt) and reported, the others go on."""
-  entries = {id(j): (j, f, name) for j, f, name in TOGETHER}
+  entries = {j: (f, name) for j, f, name in TOGETHER}  # a Job hashes by identity
   TOGETHER.clear()
-  dropped: set[int] = set()
+  dropped: set[Job] = set()
 
   def failed(j: Job, e: Exception) -> None:
-    _, f, name = entries[id(j)]
+    f, name = entries[j]
     line = _note_failure(f, j.job, name, e)
     FAILED_JOBS.append(f"job {j.job} ({f.parent}): {line}")  # as FailureReport lists the sweep's error files
-    dropped.add(id(j))
+    dropped.add(j)
 
-  jobs = [j for j, _, _ in entries.values()]
-  drive(jobs, on_error=failed)
-  for j in jobs:
-    if id(j) not in dropped:
+  drive(list(entries), on_error=failed)
+  for j in entries:
+    if j not in dropped:
       try:
         j.finish()
       except Exception as e:
