@@ -1,15 +1,9 @@
 """tools/bench.py: the launch counter counts what was launched, and the throughput case runs end to end."""
 
-import importlib.util
-import pathlib
-
 import numpy as np
 import warp as wp
 
-_spec = importlib.util.spec_from_file_location("bench", pathlib.Path(__file__).parents[1] / "tools" / "bench.py")
-assert _spec is not None and _spec.loader is not None
-bench = importlib.util.module_from_spec(_spec)
-_spec.loader.exec_module(bench)
+from warpevo.tools import bench
 
 
 @wp.kernel

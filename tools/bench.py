@@ -201,8 +201,7 @@ def study(replications: int, device: str, generations: int, env_name: str, pairs
   # Where a generation's time goes: host phases from the trainer's and the rollout's clocks; the device
   # stages from each stage's cost at this nworld (timed alone) × the control steps launched.
   wall1, t = _summed(tr.trainers)
-  t0_ = timing0
-  control_steps = (t.control_steps - t0_.control_steps) / gens
+  control_steps = (t.control_steps - timing0.control_steps) / gens
   emit(case, "control_steps_per_generation", control_steps)
   if streams > 1:
     return
@@ -212,9 +211,9 @@ def study(replications: int, device: str, generations: int, env_name: str, pairs
     "policy": control_steps * (cost["policy"] + cost["obs_stats"]),
     "obs_reward_termination": control_steps * (cost["observe"] + cost["reward"] + cost["terminate"] + cost["feet_contact"]),
   }
-  episodes = (t.episodes - t0_.episodes) / gens
+  episodes = (t.episodes - timing0.episodes) / gens
   parts["launch_and_sync"] = episodes - sum(parts.values())
-  parts["transfer"] = (t.upload - t0_.upload + t.readback - t0_.readback) / gens
+  parts["transfer"] = (t.upload - timing0.upload + t.readback - timing0.readback) / gens
   parts["es_numpy"] = (wall1["prepare"] - wall0["prepare"] + wall1["consume"] - wall0["consume"]) / gens
   parts["python_other"] = wall - episodes - parts["transfer"] - parts["es_numpy"]
   emit(case, "ms_per_control_step", 1e3 * episodes / control_steps)
