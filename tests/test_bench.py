@@ -29,3 +29,22 @@ def test_throughput_case_reports_every_metric(capsys):
     assert float(out[f"throughput.hopper.n4.{metric}"]) > 0, metric
   # Four substeps of MJWarp (dozens of kernels each) plus warpevo's own launches.
   assert float(out["throughput.hopper.n4.launches_per_control_step"]) > 4 * 50
+
+
+def test_solver_case_caps_the_solver_loop_and_compares_returns(tmp_path, capsys):
+  """A tiny trained run under caps 10 and 1: the cap bounds the iterations run per substep and cuts launches;
+  the baseline cap reports no comparison, the other one a paired comparison of the same episodes."""
+  from warpevo.config import Config, EnvConfig, StrategyConfig
+  from warpevo.train import run
+
+  cfg = Config(env=EnvConfig(name="hopper", max_steps=25), strategy=StrategyConfig(name="paired"), replications=2, max_generations=2, device="cpu", quiet=True)
+  cfg.es.pairs = 2
+  run(cfg, str(tmp_path))
+  bench.solver(str(tmp_path), [10, 1], episodes=2, device="cpu")
+  out = dict(line.rsplit(" ", 1) for line in capsys.readouterr().out.splitlines() if line.startswith("solver."))
+  m = {k: float(v) for k, v in out.items()}
+  assert m["solver.hopper.it1.solver_loop_iterations_per_substep"] <= 1 < m["solver.hopper.it10.solver_loop_iterations_per_substep"]
+  assert m["solver.hopper.it1.launches_per_control_step"] < m["solver.hopper.it10.launches_per_control_step"]
+  assert "solver.hopper.it10.wilcoxon_p" not in m and 0 <= m["solver.hopper.it1.wilcoxon_p"] <= 1
+  for cap in (10, 1):
+    assert np.isfinite(m[f"solver.hopper.it{cap}.return_behaviour1"]) and m[f"solver.hopper.it{cap}.failed_episodes"] == 0

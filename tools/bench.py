@@ -13,12 +13,18 @@ Prints ``case.metric value`` lines. Cases:
   (``--streams S``: the replications split into S batches on S CUDA streams).
 - ``streams``: K rollouts of nworld worlds, each on its own CUDA stream, all launched before any is waited
   for, against one alone: how far small batches overlap on one GPU (``--streams K``).
+- ``solver``: a run's trained policies (each replication's best post-evaluation policy) under several
+  ``physics.iterations`` caps: MJWarp's solver loop runs until every world has converged, so the slowest
+  world sets the iterations of all; per cap, the iterations run per substep, the launches and ms per control
+  step, and the policies' returns on the same initial conditions against the first cap (does the cap keep
+  the behaviours?).
 - ``ttf``: time to fitness — one replication with P pairs trained for a fixed wall time; when its best
   post-evaluation fitness first reaches the study's levels (``--curves`` saves the curves, ``--plot`` draws them).
 Compile time is reported apart (``*.compile_s``).
 
   python tools/bench.py --case throughput --env hopper ant --nworld 1024 8192
   python tools/bench.py --case study --replications 1 11 22 64 --generations 5
+  python tools/bench.py --case solver --run runs/h11 --iterations 10 4 3 2 --episodes 20
   python tools/bench.py --case ttf --pairs 256 1024 4096 --lr 0.03 --seconds 60 --curves ttf.json
 """
 
@@ -30,16 +36,18 @@ import dataclasses
 import json
 import time
 
+import mujoco_warp as mjw
 import numpy as np
 import warp as wp
+from scipy import stats
 
-from warpevo import physics
-from warpevo.config import Config, EnvConfig, NetworkConfig, PhysicsConfig, RolloutConfig, StrategyConfig
+from warpevo import checkpoint, physics, resume
+from warpevo.config import Config, EnvConfig, NetworkConfig, PhysicsConfig, RolloutConfig, StrategyConfig, from_dict
 from warpevo.device import resolve
 from warpevo.envs import get_env
 from warpevo.network import NetworkSpec
 from warpevo.rollout import EnvLayout, Rollout, Timing
-from warpevo.trainer import Runner, Trainer
+from warpevo.trainer import Replication, Runner, Trainer
 
 
 def emit(case: str, metric: str, value: float) -> None:
@@ -248,6 +256,86 @@ def streams_overlap(env_name: str, nworld: int, k: int, device: str, chunks: int
   emit(case, "throughput_gain", k * alone / together)
 
 
+def best_policies(run_dir: str) -> tuple[Config, NetworkSpec, list[tuple[np.ndarray, np.ndarray, np.ndarray]]]:
+  """A run's config, network and each replication's best post-evaluation policy as (θ, normaliser mean,
+  normaliser std), from its last checkpoint; replications without one are left out."""
+  records = resume.load(run_dir)
+  cfg = from_dict(next(iter(records.values())).config)
+  env = get_env(cfg.env.name)
+  L = EnvLayout.read(env, physics.load_model(env, cfg.physics), cfg.physics.substeps)
+  net = NetworkSpec.build(cfg.network, L.nobs, L.nact)
+  best = []
+  for seed, rec in sorted(records.items()):
+    rep = Replication(0, seed, cfg, net)
+    checkpoint.restore(rep, rec.checkpoints[-1])
+    b = rep.best_post
+    if b.theta is not None and b.norm_mean is not None and b.norm_std is not None:
+      best.append((b.theta, b.norm_mean, b.norm_std))
+  if not best:
+    raise ValueError(f"{run_dir}: no replication has a post-evaluated policy yet")
+  return cfg, net, best
+
+
+class SolverCounting(Rollout):
+  """A rollout that, while ``loops`` is a list (and launching eagerly), appends after every substep the most
+  solver iterations any world took: MJWarp's solver loop runs until the last world converges or the cap."""
+
+  loops: list[int] | None = None
+
+  def _physics(self) -> None:
+    if self.loops is None:
+      super()._physics()
+      return
+    for _ in range(self.substeps):
+      mjw.step(self.m, self.d)
+      self.loops.append(int(self._read(self.d.solver_niter)[0].max()))
+
+
+def solver(run_dir: str, iterations: list[int], episodes: int, device: str, seed: int = 0) -> None:
+  """Each policy of the run, `episodes` episodes per behaviour on initial conditions drawn from `seed`,
+  under each cap in `iterations` (the first is the baseline the others' returns are compared with)."""
+  cfg, net, best = best_policies(run_dir)
+  env = get_env(cfg.env.name)
+  P, E = len(best), 2 * episodes
+  n = P * E
+  policy = np.repeat(np.arange(P), E)
+  behaviour = np.tile(np.repeat([0, 1], episodes), P)
+  rng = np.random.default_rng(seed)
+  reset_seed, noise_seed = rng.integers(2**31 - 1, size=n), rng.integers(2**31 - 1, size=n)
+  theta, mean, std = (np.stack(x) for x in zip(*best))
+  args = (theta[policy], behaviour, reset_seed, noise_seed, policy, mean, std)
+  baseline = None
+  for cap in iterations:
+    case = f"solver.{cfg.env.name}.it{cap}"
+    r = SolverCounting(env, cfg.env, dataclasses.replace(cfg.physics, iterations=cap), net, n, device, cfg.rollout, ngroup=P)
+    r.loops, r.use_graph = [], False  # one eager pass counts the launches and the solver loop's iterations
+    with counted_launches() as launches:
+      r.evaluate(*args, action_noise=cfg.network.action_noise)
+    loops, control_steps = r.loops, r.timing.control_steps
+    r.loops, r.use_graph = None, cfg.rollout.graph
+    r.evaluate(*args, action_noise=cfg.network.action_noise)  # captures
+    r.timing = Timing()
+    t0 = time.perf_counter()
+    res = r.evaluate(*args, action_noise=cfg.network.action_noise)
+    sec = time.perf_counter() - t0
+    emit(case, "solver_loop_iterations_per_substep", float(np.mean(loops)))
+    emit(case, "launches_per_control_step", launches[0] / control_steps)
+    emit(case, "ms_per_control_step", 1e3 * sec / r.timing.control_steps)
+    for b in range(2):
+      emit(case, f"return_behaviour{b + 1}", float(res.returns[behaviour == b].mean()))
+    emit(case, "failed_episodes", int(res.failed.sum()))
+    if baseline is None:
+      baseline = res.returns
+      continue
+    # Paired over the same initial conditions; a chaotic system makes single episodes diverge, so the
+    # question is whether the returns shift on the whole and per policy and behaviour.
+    diff = res.returns - baseline
+    cells = [diff[(policy == p) & (behaviour == b)].mean() for p in range(P) for b in range(2)]
+    emit(case, "mean_return_diff", float(diff.mean()))
+    emit(case, "max_abs_cell_diff", float(np.max(np.abs(cells))))
+    emit(case, "wilcoxon_p", float(stats.wilcoxon(res.returns, baseline).pvalue) if np.any(diff != 0) else 1.0)
+
+
 def time_to_fitness(env_name: str, pairs: int, lr: float, seconds: float, device: str, levels: list[float], curves: dict) -> None:
   """Trains one replication with `pairs` pairs for `seconds` of wall time (after compiling); reports the
   wall time at which the best post-evaluation fitness first reaches each level."""
@@ -296,7 +384,7 @@ def plot_curves(curves_json: str, png: str) -> None:
 
 def main() -> None:
   p = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-  p.add_argument("--case", choices=("throughput", "study", "streams", "ttf"), nargs="+", default=["throughput"])
+  p.add_argument("--case", choices=("throughput", "study", "streams", "solver", "ttf"), nargs="+", default=["throughput"])
   p.add_argument("--env", nargs="+", default=["hopper", "ant"], choices=("hopper", "ant"))
   p.add_argument("--nworld", nargs="+", type=int, default=[1024, 8192, 32768, 65536])
   p.add_argument("--replications", nargs="+", type=int, default=[1, 11, 22, 64])
@@ -304,6 +392,9 @@ def main() -> None:
   p.add_argument("--pairs", nargs="+", type=int, default=[20], help="antithetic pairs per replication (study, ttf)")
   p.add_argument("--check-every", nargs="+", type=int, default=[RolloutConfig.check_every], help="rollout.check_every (study case)")
   p.add_argument("--streams", nargs="+", type=int, default=[RolloutConfig.streams], help="rollout.streams (study case); K (streams case)")
+  p.add_argument("--run", help="run dir whose trained policies the solver case evaluates")
+  p.add_argument("--iterations", nargs="+", type=int, default=[10, 4, 3, 2], help="physics.iterations caps (solver case; the first is the baseline)")
+  p.add_argument("--episodes", type=int, default=20, help="episodes per behaviour per policy (solver case)")
   p.add_argument("--lr", nargs="+", type=float, default=[0.01], help="Adam stepsizes (ttf case)")
   p.add_argument("--seconds", type=float, default=60.0, help="wall time per run (ttf case)")
   p.add_argument("--levels", nargs="+", type=float, default=[1137.19, 1382.38], help="fitness levels (ttf; the study's Hopper means)")
@@ -333,6 +424,10 @@ def main() -> None:
       for n in a.nworld:
         for k in a.streams:
           streams_overlap(env, n, k, device)
+  if "solver" in a.case:
+    if a.run is None:
+      p.error("--case solver needs --run RUN_DIR (a run with post-evaluated policies)")
+    solver(a.run, a.iterations, a.episodes, device)
   if "ttf" in a.case:
     curves: dict = {}
     for pairs in a.pairs:
