@@ -115,6 +115,30 @@ def test_inspect(runs, tmp_path, capsys):
   assert "is not a warpevo run log" in capsys.readouterr().err
 
 
+def test_inspect_run_dir_lists_the_replications(runs, capsys):
+  assert inspect_run.main([str(runs / "paired")]) == 0
+  out = capsys.readouterr().out.splitlines()
+  assert [line.split()[:3] for line in out[1:3]] == [["1", "finished", "3"], ["2", "finished", "3"]]
+  assert out[-1].startswith("all 2: ") and out[-1].endswith("; finished")
+  assert inspect_run.main([str(runs / "paired"), "--csv", "-"]) == 2
+  assert "--csv needs one seed_<seed>.mcap log" in capsys.readouterr().err
+
+
+def test_inspect_projects_the_time_to_the_budget():
+  """Hand-computed: over the last 4 generations 2000 steps in 10 training seconds (200 steps/s), 4000 steps
+  to go → 20 s; a generation limit 2 generations away at 2.5 s per generation is nearer → 5 s."""
+  from warpevo.log.reader import RunRecord
+
+  gens = [{"generation": g, "steps": 500 * g, "wall": {"total": 2.5 * g}, "best_post_fitness": 1.0} for g in range(1, 7)]
+  rec = RunRecord(path="x", run={"seed": 1, "config": {"budget_steps": 7000, "max_generations": None}}, generations=gens)
+  assert inspect_run.pace(rec, 4) == (200.0, 2.5)
+  assert inspect_run.to_go(rec, 4) == 20.0
+  rec.run["config"]["max_generations"] = 8
+  assert inspect_run.to_go(rec, 4) == 5.0
+  assert "the slowest needs 5 s more" in inspect_run.progress([rec], 4)
+  assert inspect_run.to_go(RunRecord(path="y", run=rec.run, generations=gens[:1]), 4) is None
+
+
 def test_statistics_against_scipy():
   a, b = [1137.0, 1250.5, 990.2, 1300.1], [1382.4, 1500.2, 1201.0, 1444.4, 1390.0]
   s = Summary.of(a)

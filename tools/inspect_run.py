@@ -1,12 +1,18 @@
 """``warpevo-inspect RUN.mcap``: what a run log holds — channels, message counts, config, versions, final
 summary — also for a log cut short by a crash (it says how far it got). ``--csv FILE`` (``-`` for stdout)
-exports the per-generation table."""
+exports the per-generation table.
+
+``warpevo-inspect RUN_DIR``: the run's replications side by side — generations, steps against the budget,
+training seconds, best post-evaluation fitness — and, for an unfinished run, the training time each still
+needs at its pace over its last ``--window`` generations (the replications run side by side, so the run
+needs its slowest's)."""
 
 from __future__ import annotations
 
 import argparse
 import csv
 import sys
+from pathlib import Path
 
 from warpevo.log.reader import RunRecord, read
 
@@ -72,11 +78,63 @@ def describe(rec: RunRecord) -> str:
   return "\n".join(lines)
 
 
+def pace(rec: RunRecord, window: int) -> tuple[float, float] | None:
+  """(steps per training second, seconds per generation) over the last `window` generations; None with fewer
+  than two generations logged."""
+  g = rec.generations[-(window + 1) :]
+  if len(g) < 2:
+    return None
+  seconds = g[-1]["wall"]["total"] - g[0]["wall"]["total"]
+  return (g[-1]["steps"] - g[0]["steps"]) / seconds, seconds / (g[-1]["generation"] - g[0]["generation"])
+
+
+def to_go(rec: RunRecord, window: int) -> float | None:
+  """Training seconds a replication still needs to reach its step budget (or its generation limit, if
+  nearer) at its recent pace; 0 once finished, None when the pace is unknown."""
+  if rec.complete:
+    return 0.0
+  p = pace(rec, window)
+  if p is None:
+    return None
+  last, c = rec.generations[-1], rec.config
+  seconds = max(0.0, (c["budget_steps"] - last["steps"]) / p[0])
+  if c["max_generations"] is not None:
+    seconds = min(seconds, max(0, c["max_generations"] - last["generation"]) * p[1])
+  return seconds
+
+
+def progress(recs: list[RunRecord], window: int) -> str:
+  """One line per replication and a total: where the run stands and how long it still needs."""
+  budget = recs[0].config["budget_steps"]
+  lines = [f"{'seed':>5} {'status':>10} {'generations':>11} {'steps':>12} {'of budget':>9} {'training s':>10} {'best post':>10} {'steps/s':>8} {'s to go':>8}"]
+  remaining = []
+  for rec in recs:
+    last: dict = rec.generations[-1] if rec.generations else {"generation": 0, "steps": 0, "best_post_fitness": None, "wall": {"total": 0.0}}
+    p, left = pace(rec, window), to_go(rec, window)
+    remaining.append(left)
+    post = last["best_post_fitness"]
+    lines.append(
+      f"{rec.run['seed'] if rec.run else '?':>5} {'finished' if rec.complete else 'running':>10} {last['generation']:>11} {last['steps']:>12} "
+      f"{last['steps'] / budget:>9.1%} {last['wall']['total']:>10.1f} {'-' if post is None else f'{post:.1f}':>10} "
+      f"{'-' if p is None else f'{p[0]:.0f}':>8} {'-' if left is None else f'{left:.0f}':>8}"
+    )
+  steps = sum(r.generations[-1]["steps"] for r in recs if r.generations)
+  total = f"all {len(recs)}: {steps} steps of {budget * len(recs)} ({steps / (budget * len(recs)):.1%})"
+  if all(r.complete for r in recs):
+    return "\n".join(lines + [total + "; finished"])
+  known = [x for x in remaining if x is not None]
+  more = f"; at the pace of each one's last {window} generations the slowest needs {max(known):.0f} s more" if known else ""
+  return "\n".join(lines + [total + more])
+
+
 def main(argv: list[str] | None = None) -> int:
   p = argparse.ArgumentParser(prog="warpevo-inspect", description=__doc__)
-  p.add_argument("run", help="a seed_<seed>.mcap file")
-  p.add_argument("--csv", metavar="FILE", help="write the per-generation table as CSV (- for stdout)")
+  p.add_argument("run", help="a seed_<seed>.mcap file, or a run dir (its replications side by side)")
+  p.add_argument("--csv", metavar="FILE", help="write the per-generation table as CSV (- for stdout; one log only)")
+  p.add_argument("--window", type=int, default=150, help="generations over which a run dir's pace is taken (default 150)")
   a = p.parse_args(argv)
+  if Path(a.run).is_dir():
+    return _run_dir(a.run, a.csv, a.window)
   try:
     rec = read(a.run)
   except OSError as e:
@@ -96,6 +154,23 @@ def main(argv: list[str] | None = None) -> int:
       out.close()
   if a.csv != "-":
     print(describe(rec))
+  return 0
+
+
+def _run_dir(run_dir: str, csv_file: str | None, window: int) -> int:
+  if csv_file:
+    print(f"warpevo-inspect: error: --csv needs one seed_<seed>.mcap log, not the run dir {run_dir!r}", file=sys.stderr)
+    return 2
+  if window < 1:
+    print(f"warpevo-inspect: error: --window={window} must be >= 1", file=sys.stderr)
+    return 2
+  paths = sorted(Path(run_dir).glob("seed_*.mcap"), key=lambda q: int(q.stem.split("_")[1]) if q.stem.split("_")[1].isdigit() else 0)
+  recs = [read(str(q)) for q in paths]
+  recs = [r for r in recs if r.run is not None]
+  if not recs:
+    print(f"warpevo-inspect: error: {run_dir!r} holds no readable seed_<seed>.mcap run logs", file=sys.stderr)
+    return 2
+  print(progress(recs, window))
   return 0
 
 
