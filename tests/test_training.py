@@ -73,6 +73,26 @@ def test_replications_advance_at_their_own_pace():
     np.testing.assert_array_equal(t.reps[k].es.theta, solo.reps[0].es.theta)
 
 
+def test_overlap_launches_ahead_without_changing_results():
+  """rollout.overlap: the next control steps are launched before the finished slots' ES steps, so a refilled
+  slot starts one check later — more control steps in all, the same generations for every replication.
+  Auto (null) is off on the CPU."""
+  cfg = small(replications=3, seed=5)
+  cfg.env.max_steps, cfg.rollout.check_every = 80, 10
+  assert Trainer(cfg, "cpu").overlap is False
+  runs = {}
+  for overlap in (False, True):
+    t = Trainer(dataclasses.replace(cfg, rollout=dataclasses.replace(cfg.rollout, overlap=overlap)), "cpu")
+    assert t.overlap is overlap
+    runs[overlap] = (t, history(t))
+  (off, h_off), (on, h_on) = runs[False], runs[True]
+  for seed in (5, 6, 7):
+    assert [h for h in h_on if h[0] == seed] == [h for h in h_off if h[0] == seed]
+  assert on.rollout.timing.control_steps > off.rollout.timing.control_steps
+  for a, b in zip(off.reps, on.reps):
+    np.testing.assert_array_equal(a.es.theta, b.es.theta)
+
+
 def test_streams_split_the_replications_without_changing_results():
   """rollout.streams=2: the replications run as two trainers (own rollouts) advanced in turn; every
   replication ends exactly as in one batch, and the trainers' generations interleave."""

@@ -8,7 +8,8 @@ replications do not wait for each other: as soon as every episode of a slot has 
 ``rollout.check_every`` control steps) that replication takes its ES step and starts its next generation
 in its slot while the other slots run on — each replication's pace is set by its own longest episode, not
 by the batch's. A replication that has stopped keeps its slot idle; its last post-evaluation runs alone
-in its slot.
+in its slot. With ``rollout.overlap`` (on for CUDA) the other slots' next control steps are launched before
+the host takes those ES steps, so the GPU runs while the host computes.
 
 With ``rollout.streams`` = S > 1 the replications are split into S trainers, each with its own rollout on
 its own CUDA stream (``Runner``), run in turn so that the GPU works on the others while the host waits for
@@ -165,6 +166,8 @@ class Trainer:
     self.in_flight: list[Batch | None] = [None] * self.R  # what each slot is running
     self.slot_started = [0.0] * self.R  # host clock at each slot's start
     self.launched = False  # control steps launched and not yet waited for
+    overlap = cfg.rollout.overlap
+    self.overlap = self.rollout.stream is not None if overlap is None else overlap
     self.draining = False  # set: start nothing new, let the running slots finish (a clean stop)
 
   # -- one generation ------------------------------------------------------------------------------
@@ -284,8 +287,8 @@ class Trainer:
 
   def begin(self) -> bool:
     """Starts the next generation (and/or pending post-evaluation) of every active replication whose slot
-    is free (none while draining) and launches the next ``check_every`` control steps without waiting for
-    them; returns whether any slot is running."""
+    is free (none while draining) and, unless ``end`` already did, launches the next ``check_every`` control
+    steps without waiting for them; returns whether any slot is running."""
     t0 = time.perf_counter()
     fresh = [] if self.draining else [r for r in self.reps if r.active and self.in_flight[r.index] is None]
     for rep in fresh:
@@ -302,7 +305,7 @@ class Trainer:
         self.slot_started[rep.index] = t1
       self.rollout.start(starting)
     busy = any(b is not None for b in self.in_flight)
-    if busy:
+    if busy and not self.launched:
       self.rollout.launch()
       self.launched = True
     self.wall["prepare"] += t1 - t0
@@ -311,7 +314,9 @@ class Trainer:
 
   def end(self) -> list[tuple[Replication, dict]]:
     """Waits for the control steps launched last and takes the ES steps of the replications whose slots
-    finished in them; returns the statistics of each replication that completed a generation."""
+    finished in them — with ``overlap``, after launching the next control steps of the slots still running
+    (a finished slot's worlds are frozen, so its results are read first and its restart queues behind
+    them); returns the statistics of each replication that completed a generation."""
     if not self.launched:
       return []
     t0 = time.perf_counter()
@@ -322,6 +327,9 @@ class Trainer:
       self.wall["evaluate"] += time.perf_counter() - t0
       return []
     res = self.rollout.results()
+    if self.overlap and any(b is not None and k not in finished for k, b in enumerate(self.in_flight)):
+      self.rollout.launch()
+      self.launched = True
     t1 = time.perf_counter()
     out = []
     for k in finished:
