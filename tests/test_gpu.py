@@ -48,7 +48,17 @@ def test_cuda_graph_replays_and_stops_early():
 def test_training_on_cuda():
   cfg = Config(env=EnvConfig(name="hopper", max_steps=100), strategy=StrategyConfig(name="paired"), replications=3, max_generations=3, device="cuda:0")
   t = Trainer(cfg, "cuda:0")
-  assert t.overlap  # rollout.overlap=null: on for CUDA
+  t.run()
+  for rep in t.reps:
+    assert rep.generation == 3 and rep.steps > 0 and np.isfinite(rep.best_post.fitness)
+
+
+def test_overlap_on_cuda():
+  """rollout.overlap=true: the next control steps run on the GPU while the host takes the ES steps; every
+  replication finishes its generations with finite results."""
+  cfg = Config(env=EnvConfig(name="hopper", max_steps=100), strategy=StrategyConfig(name="paired"), replications=3, max_generations=3, device="cuda:0")
+  cfg.rollout.overlap = True
+  t = Trainer(cfg, "cuda:0")
   t.run()
   for rep in t.reps:
     assert rep.generation == 3 and rep.steps > 0 and np.isfinite(rep.best_post.fitness)
