@@ -54,11 +54,11 @@ def test_training_on_cuda():
 
 
 def test_overlap_on_cuda():
-  """rollout.overlap=true: the next control steps run on the GPU while the host takes the ES steps; every
-  replication finishes its generations with finite results."""
+  """rollout.overlap (null: on for CUDA): the next control steps run on the GPU while the host takes the ES
+  steps; every replication finishes its generations with finite results."""
   cfg = Config(env=EnvConfig(name="hopper", max_steps=100), strategy=StrategyConfig(name="paired"), replications=3, max_generations=3, device="cuda:0")
-  cfg.rollout.overlap = True
   t = Trainer(cfg, "cuda:0")
+  assert t.overlap
   t.run()
   for rep in t.reps:
     assert rep.generation == 3 and rep.steps > 0 and np.isfinite(rep.best_post.fitness)

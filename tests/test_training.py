@@ -75,9 +75,11 @@ def test_replications_advance_at_their_own_pace():
 
 def test_overlap_launches_ahead_without_changing_results():
   """rollout.overlap: the next control steps are launched before the finished slots' ES steps, so a refilled
-  slot starts one check later — more control steps in all, the same generations for every replication."""
+  slot starts one check later — more control steps in all, the same generations for every replication.
+  Auto (null) is off on the CPU."""
   cfg = small(replications=3, seed=5)
   cfg.env.max_steps, cfg.rollout.check_every = 80, 10
+  assert Trainer(cfg, "cpu").overlap is False
   runs = {}
   for overlap in (False, True):
     t = Trainer(dataclasses.replace(cfg, rollout=dataclasses.replace(cfg.rollout, overlap=overlap)), "cpu")

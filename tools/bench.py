@@ -11,7 +11,7 @@ Prints ``case.metric value`` lines. Cases:
 - ``study``: wall time per generation at the study's population for R replications side by side, and the
   fraction of it spent in physics, policy, the other kernels, launches/syncs, transfers, numpy ES, Python
   (``--streams S``: the replications split into S batches on S CUDA streams; ``--overlap on off``: with and
-  without launching ahead of the host's ES steps).
+  without launching ahead of the host's ES steps; with it the fractions overlap and no longer add up).
 - ``streams``: K rollouts of nworld worlds, each on its own CUDA stream, all launched before any is waited
   for, against one alone: how far small batches overlap on one GPU (``--streams K``).
 - ``solver``: a run's trained policies (each replication's best post-evaluation policy) under several
@@ -191,13 +191,13 @@ def study(
   repeats: int,
   check_every: int,
   streams: int,
-  overlap: bool = False,
+  overlap: bool | None = None,
 ) -> None:
   """Wall time per generation (per replication) over at least `generations` generations of every
   replication after the first (which compiles), and where that time goes (one stream: the fractions need
   a single rollout's stage costs)."""
   case = f"study.{env_name}.R{replications}" + ("" if pairs == 20 else f".pairs{pairs}") + f".k{check_every}" + ("" if streams == 1 else f".s{streams}")
-  case += ".overlap" if overlap else ""
+  case += {None: "", True: ".overlap", False: ".no_overlap"}[overlap]
   cfg = study_config(env_name, replications, pairs, device)
   cfg.rollout.check_every, cfg.rollout.streams, cfg.rollout.overlap = check_every, streams, overlap
   t0 = time.perf_counter()
@@ -408,7 +408,7 @@ def main() -> None:
   p.add_argument("--run", help="run dir whose trained policies the solver case evaluates")
   p.add_argument("--iterations", nargs="+", type=int, default=[10, 4, 3, 2], help="physics.iterations caps (solver case; the first is the baseline)")
   p.add_argument("--episodes", type=int, default=20, help="episodes per behaviour per policy (solver case)")
-  p.add_argument("--overlap", nargs="+", choices=("on", "off"), default=["off"], help="rollout.overlap (study case)")
+  p.add_argument("--overlap", nargs="+", choices=("auto", "on", "off"), default=["auto"], help="rollout.overlap (study case; auto: on for CUDA)")
   p.add_argument("--lr", nargs="+", type=float, default=[0.01], help="Adam stepsizes (ttf case)")
   p.add_argument("--seconds", type=float, default=60.0, help="wall time per run (ttf case)")
   p.add_argument("--levels", nargs="+", type=float, default=[1137.19, 1382.38], help="fitness levels (ttf; the study's Hopper means)")
@@ -433,7 +433,7 @@ def main() -> None:
         for k in a.check_every:
           for streams in a.streams:
             for overlap in a.overlap:
-              study(R, device, a.generations, a.env[0], pairs, a.steps, a.repeats, k, streams, overlap == "on")
+              study(R, device, a.generations, a.env[0], pairs, a.steps, a.repeats, k, streams, {"auto": None, "on": True, "off": False}[overlap])
   if "streams" in a.case:
     for env in a.env:
       for n in a.nworld:

@@ -103,12 +103,12 @@ class RolloutConfig:
   graph: bool = True
   """Capture the control steps as a graph and replay it (CUDA graph; on the CPU Warp's recorded launches).
   false: launch every kernel from Python each step (slow; for debugging)."""
-  overlap: bool = False
+  overlap: bool | None = None
   """When slots finish, launch the batch's next ``check_every`` control steps before the host takes their ES
   steps and uploads their next generation, so the GPU runs the other slots meanwhile; a refilled slot then
-  starts one check later (results do not depend on it). For CUDA; on the CPU launches run in the calling
-  thread, so nothing overlaps and the later start only costs. Off until its end-to-end gain is measured on
-  a GPU (BENCHMARKS.md)."""
+  starts one check later (results do not depend on it). null: on for CUDA (11 Hopper replications on an
+  H100: 15% less time per generation early in training, ~4% more steps/s late; BENCHMARKS.md), off on the
+  CPU (whose launches run in the calling thread: nothing overlaps, the later start only costs)."""
   streams: int = 1
   """Split the replications into this many batches, each with its own rollout on its own CUDA stream, run in
   turn: while the host waits for one or takes its ES steps, the others' control steps run on the GPU (small

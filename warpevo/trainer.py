@@ -8,7 +8,7 @@ replications do not wait for each other: as soon as every episode of a slot has 
 ``rollout.check_every`` control steps) that replication takes its ES step and starts its next generation
 in its slot while the other slots run on — each replication's pace is set by its own longest episode, not
 by the batch's. A replication that has stopped keeps its slot idle; its last post-evaluation runs alone
-in its slot. With ``rollout.overlap`` the other slots' next control steps are launched before
+in its slot. With ``rollout.overlap`` (on for CUDA) the other slots' next control steps are launched before
 the host takes those ES steps, so the GPU runs while the host computes.
 
 With ``rollout.streams`` = S > 1 the replications are split into S trainers, each with its own rollout on
@@ -166,7 +166,8 @@ class Trainer:
     self.in_flight: list[Batch | None] = [None] * self.R  # what each slot is running
     self.slot_started = [0.0] * self.R  # host clock at each slot's start
     self.launched = False  # control steps launched and not yet waited for
-    self.overlap = cfg.rollout.overlap
+    overlap = cfg.rollout.overlap
+    self.overlap = self.rollout.stream is not None if overlap is None else overlap
     self.draining = False  # set: start nothing new, let the running slots finish (a clean stop)
 
   # -- one generation ------------------------------------------------------------------------------
