@@ -42,13 +42,14 @@ import numpy as np
 import warp as wp
 from scipy import stats
 
-from warpevo import checkpoint, physics, resume
+from warpevo import physics, resume
 from warpevo.config import Config, EnvConfig, NetworkConfig, PhysicsConfig, RolloutConfig, StrategyConfig, from_dict
 from warpevo.device import resolve
 from warpevo.envs import get_env
 from warpevo.network import NetworkSpec
 from warpevo.rollout import EnvLayout, Rollout, Timing
-from warpevo.trainer import Replication, Runner, Trainer
+from warpevo.tools import replay
+from warpevo.trainer import Runner, Trainer
 
 
 def emit(case: str, metric: str, value: float) -> None:
@@ -271,19 +272,13 @@ def streams_overlap(env_name: str, nworld: int, k: int, device: str, chunks: int
 
 def best_policies(run_dir: str) -> tuple[Config, NetworkSpec, list[tuple[np.ndarray, np.ndarray, np.ndarray]]]:
   """A run's config, network and each replication's best post-evaluation policy as (θ, normaliser mean,
-  normaliser std), from its last checkpoint; replications without one are left out."""
+  normaliser std), as replay reads it; replications without one are left out."""
   records = resume.load(run_dir)
   cfg = from_dict(next(iter(records.values())).config)
   env = get_env(cfg.env.name)
   L = EnvLayout.read(env, physics.load_model(env, cfg.physics), cfg.physics.substeps)
   net = NetworkSpec.build(cfg.network, L.nobs, L.nact)
-  best = []
-  for seed, rec in sorted(records.items()):
-    rep = Replication(0, seed, cfg, net)
-    checkpoint.restore(rep, rec.checkpoints[-1])
-    b = rep.best_post
-    if b.theta is not None and b.norm_mean is not None and b.norm_std is not None:
-      best.append((b.theta, b.norm_mean, b.norm_std))
+  best = [policy[:3] for _, rec in sorted(records.items()) if (policy := replay.best_policy(rec)) is not None]
   if not best:
     raise ValueError(f"{run_dir}: no replication has a post-evaluated policy yet")
   return cfg, net, best
