@@ -134,3 +134,57 @@ def test_multirun_resume_together_continues_each_dir_exactly(uninterrupted, tmp_
   assert p.returncode == 0, p.stderr
   assert final(d) == final(uninterrupted)
   assert not list((tmp_path / "sweep").glob("*/.hydra"))
+
+
+def _signalled(args: list[str], logs: list, sig: int) -> subprocess.Popen:
+  """Starts warpevo-train with args and sends sig once every log in logs holds two generations."""
+  proc = subprocess.Popen([sys.executable, "-m", "warpevo", *args], stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+  deadline = time.time() + 300
+  while time.time() < deadline and proc.poll() is None:
+    time.sleep(0.1)
+    if all(p.exists() for p in logs) and min(len(read(str(p)).generations) for p in logs) >= 2:
+      break
+  os.kill(proc.pid, sig)
+  proc.wait(timeout=120)
+  return proc
+
+
+# A run that would last ~1000 generations: a signal cannot miss it.
+LONG = [a for a in ARGS if not a.startswith(("max_generations", "checkpoint_every"))] + ["max_generations=1000", "checkpoint_every=1000"]
+
+
+@pytest.mark.parametrize("sig", [signal.SIGTERM, signal.SIGINT], ids=["SIGTERM", "SIGINT"])
+def test_signal_stops_cleanly_and_resume_continues(uninterrupted, tmp_path, sig):
+  """SIGTERM or SIGINT (preemption, Ctrl-C): the running generations finish, every replication is
+  checkpointed at its last logged generation (the only checkpoint: checkpoint_every is 1000), the run is left
+  unfinished and the process exits 128 + signal; the generations so far are the uninterrupted run's, and a
+  resume continues from there."""
+  d = tmp_path / "signalled"
+  proc = _signalled([*LONG, f"hydra.run.dir={d}"], [d / f"seed_{s}.mcap" for s in (1, 2)], sig)
+  out, err = proc.communicate()
+  assert proc.returncode == 128 + sig, err
+  name = signal.Signals(sig).name
+  records = resume.load(str(d))
+  last = [r.generations[-1]["generation"] for r in records.values()]
+  assert f"warpevo: {name} received at generations {min(last)}–{max(last)}; continue with resume={d}" in err
+  assert not (d / "summary.json").exists() and "Traceback" not in err
+  for r in records.values():
+    assert [c["generation"] for c in r.checkpoints] == [r.generations[-1]["generation"]]
+  ref = final(uninterrupted)
+  got = {seed: [(g["steps"], g["fitness_best"], g["post_fitness"]) for g in r.generations] for seed, r in records.items()}
+  n = min(min(last), 7)
+  assert all(got[s][:n] == ref[s][2][:n] for s in (1, 2))
+  run(resume.resolve(records, [f"max_generations={max(last) + 1}"], False), str(d), records)
+  assert [[g["generation"] for g in read(str(d / f"seed_{s}.mcap")).generations] for s in (1, 2)] == [list(range(1, max(last) + 2))] * 2
+
+
+def test_signal_stops_a_sweep_and_starts_no_further_job(tmp_path):
+  """SIGTERM during a sweep's first job: that job stops cleanly and is resumable, the next is not started
+  (its dir holds no log), the sweep exits 143."""
+  sweep = tmp_path / "sweep"
+  proc = _signalled(["-m", *LONG, "seed=1,3", f"hydra.sweep.dir={sweep}"], [sweep / "0" / f"seed_{s}.mcap" for s in (1, 2)], signal.SIGTERM)
+  out, err = proc.communicate()
+  assert proc.returncode == 143, err
+  assert "job 1 (" in err and "not started: SIGTERM received" in err
+  assert not list((sweep / "1").glob("seed_*.mcap")) and not (sweep / "0" / "summary.json").exists()
+  assert all(r.checkpoints for r in resume.load(str(sweep / "0")).values())

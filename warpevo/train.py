@@ -25,6 +25,7 @@ from .cli import CONF_DIR, UsageError, check_overrides
 from .config import Config, register, to_config, to_dict, validate
 from .log.arrays import encode
 from .log.writer import RunLog, continue_log
+from .stop import STOP
 
 
 def versions(device: str) -> dict:
@@ -150,6 +151,7 @@ class Job:
 
     validate(cfg)
     self.cfg, self.out_dir, self.job, self.label = cfg, out_dir, job, label
+    self.stop_reason: str | None = None  # why it drains, once it does: the wall limit or a signal
     device = resolve(cfg.device, job)
     os.makedirs(out_dir, exist_ok=True)
     if records is not None and os.path.exists(os.path.join(out_dir, "summary.json")):
@@ -203,12 +205,17 @@ class Job:
   def running(self) -> bool:
     return self.runner.running
 
+  def stop(self, reason: str) -> None:
+    """Starts no new generation from now on; the running ones finish, then ``finish`` checkpoints."""
+    self.stop_reason = self.stop_reason or reason
+    self.runner.drain()
+
   def record(self, done: list) -> None:
     """Logs the generations some replications completed (checkpointing on schedule), prints progress and
     starts the drain once the wall limit is reached."""
     cfg, reps = self.cfg, self.runner.reps
     if cfg.wall_limit is not None and time.perf_counter() - self.training_started >= cfg.wall_limit:
-      self.runner.drain()
+      self.stop(f"wall_limit={cfg.wall_limit} s reached")
     for rep, stats in done:
       self.latest[rep.seed] = (rep, stats)
       log = self.logs[rep.seed]
@@ -224,10 +231,11 @@ class Job:
 
   def finish(self) -> list[dict]:
     """Ends the run: the best policies' episodes, the summaries and summary.json — or, stopped by the wall
-    limit, checkpoints and no summary (see _stop_unfinished). Returns the replications' summaries."""
+    limit or a signal, checkpoints and no summary (see _stop_unfinished). Returns the replications' summaries."""
     cfg, out_dir, runner, logs = self.cfg, self.out_dir, self.runner, self.logs
     if runner.draining and any(rep.active for rep in runner.reps):
-      return _stop_unfinished(runner.reps, logs, self.checkpointed, cfg, out_dir)
+      assert self.stop_reason is not None
+      return _stop_unfinished(runner.reps, logs, self.checkpointed, self.stop_reason, cfg.quiet, out_dir)
     episodes = runner.best_episodes()
     start_ns = time.time_ns()
     for rep in runner.reps:
@@ -257,9 +265,13 @@ def drive(jobs: list[Job], on_error=None) -> None:
   """Advances every job's trainers in turn until all jobs are done: each trainer's next control steps are
   launched right after its last ones are read (and its completed generations logged), so on a GPU the
   trainers of all jobs run side by side on their own streams. With ``on_error(job, exc)``, a job that
-  raises is dropped and the others go on; without it the exception propagates."""
+  raises is dropped and the others go on; without it the exception propagates. Once warpevo.stop.STOP has
+  received a signal, every job stops as at its wall limit."""
   live = list(jobs)
   while live:
+    if STOP.signum is not None:
+      for j in live:
+        j.stop(f"{STOP.name} received")
     for j in list(live):
       try:
         j.runner.turn(j.record)
@@ -273,21 +285,27 @@ def drive(jobs: list[Job], on_error=None) -> None:
         live.remove(j)
 
 
-def _stop_unfinished(reps: list, logs: dict, checkpointed: dict[int, int], cfg: Config, out_dir: str) -> list[dict]:
-  """The wall limit was reached: checkpoint every replication at the generation it completed last, close
-  the logs and leave the run unfinished (no summary.json) for resume=RUN_DIR."""
+def _stop_unfinished(reps: list, logs: dict, checkpointed: dict[int, int], reason: str, quiet: bool, out_dir: str) -> list[dict]:
+  """The wall limit was reached or a signal came: checkpoint every replication at the generation it
+  completed last, close the logs and leave the run unfinished (no summary.json) for resume=RUN_DIR. A
+  signal's stop is said also in quiet mode (on stderr) and makes the process exit 128 + signal (see main)."""
   for rep in reps:
     if checkpointed[rep.seed] != rep.generation:
       logs[rep.seed].write("/checkpoint", checkpoint.to_message(rep))
     logs[rep.seed].close()
-  if not cfg.quiet:
-    gens = [rep.generation for rep in reps]
-    print(f"warpevo: wall_limit={cfg.wall_limit} s reached at generations {min(gens)}–{max(gens)}; continue with resume={out_dir}", flush=True)
+  gens = [rep.generation for rep in reps]
+  line = f"warpevo: {reason} at generations {min(gens)}–{max(gens)}; continue with resume={out_dir}"
+  if STOP.signum is not None:
+    STOPPED.append(out_dir)
+    print(line, file=sys.stderr, flush=True)
+  elif not quiet:
+    print(line, flush=True)
   return [rep.summary() for rep in reps]
 
 
 register()
 FAILED_JOBS: list[str] = []  # multirun jobs that failed, reported after the sweep
+STOPPED: list[str] = []  # run dirs a signal left unfinished (see warpevo.stop)
 TOGETHER: list[tuple[Job, Path, str]] = []  # together=true: the sweep's jobs (job, its error file, its name), run after it
 BASIC_LAUNCHER = "hydra._internal.core_plugins.basic_launcher.BasicLauncher"
 
@@ -304,6 +322,10 @@ class FailureReport(Callback):
 def _app(dcfg: DictConfig) -> None:
   cfg = to_config(dcfg)
   hc = HydraConfig.get()
+  if STOP.signum is not None:  # a sweep's later jobs, after a signal stopped an earlier one
+    STOPPED.append(hc.runtime.output_dir)
+    print(f"warpevo-train: job {hc.job.num} ({' '.join(hc.overrides.task)}) not started: {STOP.name} received", file=sys.stderr, flush=True)
+    return
   error_file = Path(hc.runtime.output_dir, "error.txt")
   error_file.unlink(missing_ok=True)  # from an earlier sweep into the same dir
   try:
@@ -377,11 +399,16 @@ def main() -> None:
     sys.argv += [f"hydra.run.dir={resume_dir}", "hydra.output_subdir=null"]  # continue in place, keep its .hydra/
   elif resume_dir and multirun:
     sys.argv += ["hydra.output_subdir=null"]  # each job continues in its resume dir; the sweep dir gets no job configs
-  _app()
-  if TOGETHER:
-    _run_together()
+  with STOP.handled():
+    _app()
+    if TOGETHER:
+      _run_together()
   if FAILED_JOBS:
     print(f"warpevo-train: {len(FAILED_JOBS)} job(s) failed (the others' results are complete):", file=sys.stderr)
     for job in FAILED_JOBS:
       print(f"  {job}", file=sys.stderr)
+  if STOPPED:
+    assert STOP.signum is not None
+    raise SystemExit(128 + STOP.signum)
+  if FAILED_JOBS:
     raise SystemExit(1)
