@@ -53,18 +53,21 @@ def _fraction(steps: float, generation: int, cfg: Config) -> float:
   return frac if cfg.max_generations is None else max(frac, generation / cfg.max_generations)
 
 
-def _progress(gen_stats: list, cfg: Config, started: float, frac0: float = 0.0) -> str:
+def _progress(gen_stats: list, cfg: Config, started: float, frac0: list[float] | None = None) -> str:
   """One line per step: generation, steps against the budget, mean best and best post-evaluation fitness
-  over the replications that completed a generation in it, their seconds per generation and the ETA (budget
-  or generation limit, whichever is nearer) at the pace since ``started``, when the run was ``frac0`` done
-  (a resumed run)."""
+  over the replications' latest generations, their seconds per generation and the ETA of the run: when the
+  last replication reaches its budget or generation limit (whichever is nearer), each at its own pace since
+  ``started``, when it was ``frac0`` done (a resumed run; 0 for each by default)."""
   steps = np.array([s["steps"] for _, s in gen_stats], float)
   post = np.array([np.nan if s["best_post_fitness"] in (None, -np.inf) else s["best_post_fitness"] for _, s in gen_stats], float)
   best = np.array([s["best_fitness"] for _, s in gen_stats], float)
   gen = max(s["generation"] for _, s in gen_stats)
-  frac = _fraction(steps.mean(), gen, cfg)
   elapsed = time.perf_counter() - started
-  eta = elapsed * (1 - frac) / (frac - frac0) if frac0 < frac < 1 else 0.0
+  eta = 0.0
+  for (_, s), f0 in zip(gen_stats, frac0 or [0.0] * len(gen_stats)):
+    f = _fraction(s["steps"], s["generation"], cfg)
+    if f0 < f < 1:
+      eta = max(eta, elapsed * (1 - f) / (f - f0))
   post_s = f"{np.nanmean(post):9.2f}" if np.isfinite(post).any() else f"{'-':>9}"
   failed = sum(s["failed"] for _, s in gen_stats)
   bad = (
@@ -198,7 +201,7 @@ class Job:
     self.latest: dict[int, tuple] = {}
     self.shown: float = 0.0
     self.checkpointed = {rep.seed: rep.generation if records is not None else -1 for rep in runner.reps}
-    self.frac0 = _fraction(float(np.mean([r.steps for r in runner.reps])), max(r.generation for r in runner.reps), cfg)
+    self.frac0 = {r.seed: _fraction(r.steps, r.generation, cfg) for r in runner.reps}
     self.training_started = time.perf_counter()
 
   @property
@@ -226,7 +229,8 @@ class Job:
       log.flush()
     slowest = min((r.generation for r in reps if r.training), default=None)
     if done and not cfg.quiet and (slowest is None or slowest > self.shown):
-      print(self.label + _progress(list(self.latest.values()), cfg, self.started, self.frac0), flush=True)
+      latest = list(self.latest.values())
+      print(self.label + _progress(latest, cfg, self.started, [self.frac0[rep.seed] for rep, _ in latest]), flush=True)
       self.shown = np.inf if slowest is None else slowest
 
   def finish(self) -> list[dict]:
