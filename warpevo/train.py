@@ -237,8 +237,7 @@ class Job:
     """Ends the run: the best policies' episodes, the summaries and summary.json — or, stopped by the wall
     limit or a signal, checkpoints and no summary (see _stop_unfinished). Returns the replications' summaries."""
     cfg, out_dir, runner, logs = self.cfg, self.out_dir, self.runner, self.logs
-    if runner.draining and any(rep.active for rep in runner.reps):
-      assert self.stop_reason is not None
+    if self.stop_reason is not None and any(rep.active for rep in runner.reps):
       return _stop_unfinished(runner.reps, logs, self.checkpointed, self.stop_reason, cfg.quiet, out_dir)
     episodes = runner.best_episodes()
     start_ns = time.time_ns()

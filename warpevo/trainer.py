@@ -408,10 +408,6 @@ class Runner:
     for t in self.trainers:
       t.draining = True
 
-  @property
-  def draining(self) -> bool:
-    return any(t.draining for t in self.trainers)
-
   def turn(self, record) -> None:
     """One turn of every trainer: wait for its control steps, hand the generations completed in them to
     ``record(list of (replication, statistics))`` — to log and checkpoint them before the trainer's next
