@@ -42,12 +42,12 @@ import numpy as np
 import warp as wp
 from scipy import stats
 
-from warpevo import physics, resume
+from warpevo import resume
 from warpevo.config import Config, EnvConfig, NetworkConfig, PhysicsConfig, RolloutConfig, StrategyConfig, from_dict
 from warpevo.device import resolve
 from warpevo.envs import get_env
 from warpevo.network import NetworkSpec
-from warpevo.rollout import EnvLayout, Rollout, Timing
+from warpevo.rollout import Rollout, Timing, policy_network
 from warpevo.tools import replay
 from warpevo.trainer import Runner, Trainer
 
@@ -108,8 +108,7 @@ def live_rollout(env_name: str, nworld: int, device: str, check_every: int, seed
   initialisation: equal physics work in every world and every step."""
   env = dataclasses.replace(get_env(env_name), z_fall=-1e9, pitch_limit=1e9)
   pcfg = PhysicsConfig()
-  L = EnvLayout.read(env, physics.load_model(env, pcfg), pcfg.substeps)
-  net = NetworkSpec.build(NetworkConfig(hidden=env.hidden), L.nobs, L.nact)
+  net = policy_network(env, pcfg, NetworkConfig(hidden=env.hidden))
   r = Rollout(env, EnvConfig(name=env_name, max_steps=10**9), pcfg, net, nworld, device, RolloutConfig(check_every=check_every))
   rng = np.random.default_rng(seed)
   seeds = np.arange(nworld)
@@ -276,8 +275,7 @@ def best_policies(run_dir: str) -> tuple[Config, NetworkSpec, list[tuple[np.ndar
   records = resume.load(run_dir)
   cfg = from_dict(next(iter(records.values())).config)
   env = get_env(cfg.env.name)
-  L = EnvLayout.read(env, physics.load_model(env, cfg.physics), cfg.physics.substeps)
-  net = NetworkSpec.build(cfg.network, L.nobs, L.nact)
+  net = policy_network(env, cfg.physics, cfg.network)
   best = [policy[:3] for _, rec in sorted(records.items()) if (policy := replay.best_policy(rec)) is not None]
   if not best:
     raise ValueError(f"{run_dir}: no replication has a post-evaluated policy yet")

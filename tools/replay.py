@@ -83,11 +83,10 @@ def heatmap(usage: dict, path: Path) -> None:
 
 
 def replay(path: str, out: str | None, device: str, episodes: int, draw: bool) -> dict:
-  from warpevo import analysis, physics
+  from warpevo import analysis
   from warpevo.config import from_dict
   from warpevo.envs import BEHAVIOURS, get_env
-  from warpevo.network import NetworkSpec
-  from warpevo.rollout import EnvLayout, Rollout, Trajectory
+  from warpevo.rollout import Rollout, Trajectory, policy_network
   from warpevo.trainer import post_seeds
 
   rec = read(path)
@@ -99,8 +98,7 @@ def replay(path: str, out: str | None, device: str, episodes: int, draw: bool) -
   theta, mean, std, logged = policy
   cfg = from_dict(rec.config)
   env = get_env(cfg.env.name)
-  layout = EnvLayout.read(env, physics.load_model(env, cfg.physics), cfg.physics.substeps)
-  net = NetworkSpec.build(cfg.network, layout.nobs, layout.nact)
+  net = policy_network(env, cfg.physics, cfg.network)
   post = cfg.strategy.post_episodes
   extra = max(episodes - post, 0) * BEHAVIOURS
   n = post + extra

@@ -27,7 +27,7 @@ import warp as wp
 from warpevo.kernels import contacts, obs_stats, observation, policy, reset, reward, termination
 
 from . import physics
-from .config import EnvConfig, PhysicsConfig, RolloutConfig
+from .config import EnvConfig, NetworkConfig, PhysicsConfig, RolloutConfig
 from .device import resolve as _resolve  # noqa: F401  (importing it configures Warp's logging)
 from .envs import BEHAVIOUR_VALUE, BEHAVIOURS, EnvSpec, reward_weights
 from .network import NetworkSpec
@@ -127,6 +127,13 @@ class EnvLayout:
       floor_geom=physics.floor_geom(mjm),
       park_qpos=park.astype(np.float32),
     )
+
+
+def policy_network(env: EnvSpec, physics_cfg: PhysicsConfig, network_cfg: NetworkConfig) -> NetworkSpec:
+  """The network from env's observation to its actions, as its model compiles under physics_cfg: what
+  training, replay and the benchmarks must agree on for a run's θ to mean the same policy."""
+  layout = EnvLayout.read(env, physics.load_model(env, physics_cfg), physics_cfg.substeps)
+  return NetworkSpec.build(network_cfg, layout.nobs, layout.nact)
 
 
 class Rollout:

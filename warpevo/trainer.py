@@ -26,14 +26,13 @@ import time
 
 import numpy as np
 
-from . import physics
 from .config import Config
 from .envs import BEHAVIOURS, get_env
 from .es import openai
 from .es.normalizer import Normalizer
 from .log.arrays import encode
 from .network import NetworkSpec
-from .rollout import REASONS, EnvLayout, Rollout, RolloutResult, Trajectory
+from .rollout import REASONS, Rollout, RolloutResult, Trajectory, policy_network
 from .strategies import get_strategy
 
 POST_SEED_OFFSET = 100000
@@ -156,8 +155,7 @@ class Trainer:
     self.slot = self.ntrain + cfg.strategy.post_episodes
     self.seeds = list(range(cfg.seed, cfg.seed + cfg.replications)) if seeds is None else list(seeds)
     self.R = len(self.seeds)
-    L = EnvLayout.read(self.env, physics.load_model(self.env, cfg.physics), cfg.physics.substeps)
-    self.net = NetworkSpec.build(cfg.network, L.nobs, L.nact)
+    self.net = policy_network(self.env, cfg.physics, cfg.network)
     self.rollout = Rollout(self.env, cfg.env, cfg.physics, self.net, self.R * self.slot, device, cfg.rollout, ngroup=self.R)
     self.reps = [Replication(k, seed, cfg, self.net) for k, seed in enumerate(self.seeds)]
     # Host seconds per phase of step(), summed: ES ask + batch inputs, the rollout, ES tell + statistics.
