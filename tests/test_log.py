@@ -136,6 +136,12 @@ def test_inspect_projects_the_time_to_the_budget():
   rec.run["config"]["max_generations"] = 8
   assert inspect_run.to_go(rec, 4) == 5.0
   assert "the slowest needs 5 s more" in inspect_run.progress([rec], 4)
+  assert inspect_run.status(rec) == "running"
+  rec.run["config"]["max_generations"] = 6
+  assert inspect_run.status(rec) == "at max gen" and inspect_run.to_go(rec, 4) == 0.0
+  rec.run["config"]["budget_steps"] = 3000  # both limits passed: the budget is named
+  assert inspect_run.status(rec) == "at budget"
+  assert inspect_run.progress([rec], 4).splitlines()[1].split()[1:3] == ["at", "budget"]
   assert inspect_run.to_go(RunRecord(path="y", run=rec.run, generations=gens[:1]), 4) is None
 
 

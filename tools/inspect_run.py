@@ -103,6 +103,20 @@ def to_go(rec: RunRecord, window: int) -> float | None:
   return seconds
 
 
+def status(rec: RunRecord) -> str:
+  """finished (its summary is logged); at budget or at max gen (its limit is reached, and it waits for the
+  batch's other replications, whose job writes every summary at once); or running."""
+  if rec.complete:
+    return "finished"
+  if rec.generations:
+    last, c = rec.generations[-1], rec.config
+    if last["steps"] >= c["budget_steps"]:
+      return "at budget"
+    if c["max_generations"] is not None and last["generation"] >= c["max_generations"]:
+      return "at max gen"
+  return "running"
+
+
 def progress(recs: list[RunRecord], window: int) -> str:
   """One line per replication and a total: where the run stands and how long it still needs."""
   budget = recs[0].config["budget_steps"]
@@ -114,7 +128,7 @@ def progress(recs: list[RunRecord], window: int) -> str:
     remaining.append(left)
     post = last["best_post_fitness"]
     lines.append(
-      f"{rec.run['seed'] if rec.run else '?':>5} {'finished' if rec.complete else 'running':>10} {last['generation']:>11} {last['steps']:>12} "
+      f"{rec.run['seed'] if rec.run else '?':>5} {status(rec):>10} {last['generation']:>11} {last['steps']:>12} "
       f"{last['steps'] / budget:>9.1%} {last['wall']['total']:>10.1f} {'-' if post is None else f'{post:.1f}':>10} "
       f"{'-' if p is None else f'{p[0]:.0f}':>8} {'-' if left is None else f'{left:.0f}':>8}"
     )
