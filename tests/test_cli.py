@@ -100,6 +100,20 @@ def test_progress_prints_one_line_per_generation_of_the_slowest_replication(tmp_
   assert all("s/gen" in line and "ETA" in line for line in lines)
 
 
+def test_progress_is_numbered_by_the_slowest_replication_when_paces_differ(tmp_path, capsys):
+  """Under a step budget replications run different numbers of generations (their episodes differ in
+  length); each line is numbered by the slowest replication still training — rising, never repeated (it
+  skips ahead when the slowest finishes) — and the last by the replication that finished last."""
+  cfg = config(["replications=3", "budget_steps=6000", "es.pairs=2", "env.max_steps=80", "rollout.check_every=10", "device=cpu"])
+  summaries = run(cfg, str(tmp_path))
+  generations = sorted(s["generations"] for s in summaries)
+  assert generations[0] < generations[-1], generations  # the paces differ, or this tests nothing
+  numbers = [int(line.split("|")[0].split()[1]) for line in capsys.readouterr().out.splitlines() if line.startswith("gen ")]
+  # Until the replication with the fewest generations (g0) ends, it or a slower one is the slowest: 1 … g0 − 1 in a row.
+  assert numbers[: generations[0] - 1] == list(range(1, generations[0])), (numbers, generations)
+  assert all(a < b for a, b in zip(numbers, numbers[1:])) and numbers[-1] in generations, (numbers, generations)
+
+
 def test_progress_eta_counts_only_this_process_pace():
   """A resumed run's ETA comes from the progress made since it resumed, not from steps logged before."""
   import time

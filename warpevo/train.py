@@ -53,15 +53,16 @@ def _fraction(steps: float, generation: int, cfg: Config) -> float:
   return frac if cfg.max_generations is None else max(frac, generation / cfg.max_generations)
 
 
-def _progress(gen_stats: list, cfg: Config, started: float, frac0: list[float] | None = None) -> str:
-  """One line per step: generation, steps against the budget, mean best and best post-evaluation fitness
-  over the replications' latest generations, their seconds per generation and the ETA of the run: when the
-  last replication reaches its budget or generation limit (whichever is nearer), each at its own pace since
-  ``started``, when it was ``frac0`` done (a resumed run; 0 for each by default)."""
+def _progress(gen_stats: list, cfg: Config, started: float, frac0: list[float] | None = None, generation: int | None = None) -> str:
+  """One line per step: ``generation`` (the slowest replication's still training; the latest one's by
+  default), steps against the budget, mean best and best post-evaluation fitness over the replications'
+  latest generations, their seconds per generation and the ETA of the run: when the last replication
+  reaches its budget or generation limit (whichever is nearer), each at its own pace since ``started``,
+  when it was ``frac0`` done (a resumed run; 0 for each by default)."""
   steps = np.array([s["steps"] for _, s in gen_stats], float)
   post = np.array([np.nan if s["best_post_fitness"] in (None, -np.inf) else s["best_post_fitness"] for _, s in gen_stats], float)
   best = np.array([s["best_fitness"] for _, s in gen_stats], float)
-  gen = max(s["generation"] for _, s in gen_stats)
+  gen = max(s["generation"] for _, s in gen_stats) if generation is None else generation
   elapsed = time.perf_counter() - started
   eta = 0.0
   for (_, s), f0 in zip(gen_stats, frac0 or [0.0] * len(gen_stats)):
@@ -230,7 +231,8 @@ class Job:
     slowest = min((r.generation for r in reps if r.training), default=None)
     if done and not cfg.quiet and (slowest is None or slowest > self.shown):
       latest = list(self.latest.values())
-      print(self.label + _progress(latest, cfg, self.started, [self.frac0[rep.seed] for rep, _ in latest]), flush=True)
+      shown = max(rep.generation for rep, _ in done) if slowest is None else slowest  # None: the last ones just ended
+      print(self.label + _progress(latest, cfg, self.started, [self.frac0[rep.seed] for rep, _ in latest], shown), flush=True)
       self.shown = np.inf if slowest is None else slowest
 
   def finish(self) -> list[dict]:
