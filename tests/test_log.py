@@ -129,7 +129,7 @@ def test_inspect_projects_the_time_to_the_budget():
   to go → 20 s; a generation limit 2 generations away at 2.5 s per generation is nearer → 5 s."""
   from warpevo.log.reader import RunRecord
 
-  gens = [{"generation": g, "steps": 500 * g, "wall": {"total": 2.5 * g}, "best_post_fitness": 1.0} for g in range(1, 7)]
+  gens = [{"generation": g, "steps": 500 * g, "wall": {"total": 2.5 * g}, "best_post_fitness": 1.0, "returns_by_behaviour": [g, 2.0 * g]} for g in range(1, 7)]
   rec = RunRecord(path="x", run={"seed": 1, "config": {"budget_steps": 7000, "max_generations": None}}, generations=gens)
   assert inspect_run.pace(rec, 4) == (200.0, 2.5)
   assert inspect_run.to_go(rec, 4) == 20.0
@@ -137,6 +137,10 @@ def test_inspect_projects_the_time_to_the_budget():
   assert inspect_run.to_go(rec, 4) == 5.0
   assert "the slowest needs 5 s more" in inspect_run.progress([rec], 4)
   assert inspect_run.status(rec) == "running"
+  assert inspect_run.returns_by_behaviour(rec, 4) == [4.5, 9.0]  # generations 3–6
+  gens[-1]["returns_by_behaviour"] = [6.0, float("nan")]  # no behaviour-2 episode ended well in generation 6
+  assert inspect_run.returns_by_behaviour(rec, 4) == [4.5, 8.0]
+  assert inspect_run.progress([rec], 4).splitlines()[1].split()[7:9] == ["4.5", "8.0"]
   rec.run["config"]["max_generations"] = 6
   assert inspect_run.status(rec) == "at max gen" and inspect_run.to_go(rec, 4) == 0.0
   rec.run["config"]["budget_steps"] = 3000  # both limits passed: the budget is named

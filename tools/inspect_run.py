@@ -3,8 +3,9 @@ summary — also for a log cut short by a crash (it says how far it got). ``--cs
 exports the per-generation table.
 
 ``warpevo-inspect RUN_DIR``: the run's replications side by side — generations, steps against the budget,
-training seconds, best post-evaluation fitness — and, for an unfinished run, the training time each still
-needs at its pace over its last ``--window`` generations (the replications run side by side, so the run
+training seconds, best post-evaluation fitness, the training episodes' mean return per commanded behaviour
+over its last ``--window`` generations — and, for an unfinished run, the training time each still needs at
+its pace over those generations (the replications run side by side, so the run
 needs its slowest's)."""
 
 from __future__ import annotations
@@ -12,8 +13,12 @@ from __future__ import annotations
 import argparse
 import csv
 import sys
+import warnings
 from pathlib import Path
 
+import numpy as np
+
+from warpevo.envs import BEHAVIOURS
 from warpevo.log.reader import RunRecord, read
 
 COLUMNS = (
@@ -117,19 +122,33 @@ def status(rec: RunRecord) -> str:
   return "running"
 
 
+def returns_by_behaviour(rec: RunRecord, window: int) -> list[float]:
+  """The training episodes' mean return per commanded behaviour over the last `window` generations: which
+  behaviours a replication has learned (a failed episode's NaN is left out)."""
+  r = np.array([g["returns_by_behaviour"] for g in rec.generations[-window:]], float).reshape(-1, BEHAVIOURS)
+  with np.errstate(all="ignore"), warnings.catch_warnings():
+    warnings.simplefilter("ignore", RuntimeWarning)  # a behaviour no episode ran in the window: NaN
+    return np.nanmean(r, axis=0).tolist()
+
+
 def progress(recs: list[RunRecord], window: int) -> str:
-  """One line per replication and a total: where the run stands and how long it still needs."""
+  """One line per replication and a total: where the run stands, what it has learned per behaviour and how
+  long it still needs."""
   budget = recs[0].config["budget_steps"]
-  lines = [f"{'seed':>5} {'status':>10} {'generations':>11} {'steps':>12} {'of budget':>9} {'training s':>10} {'best post':>10} {'steps/s':>8} {'s to go':>8}"]
+  by = " ".join(f"{f'return b{b + 1}':>9}" for b in range(BEHAVIOURS))
+  lines = [
+    f"{'seed':>5} {'status':>10} {'generations':>11} {'steps':>12} {'of budget':>9} {'training s':>10} {'best post':>10} {by} {'steps/s':>8} {'s to go':>8}"
+  ]
   remaining = []
   for rec in recs:
     last: dict = rec.generations[-1] if rec.generations else {"generation": 0, "steps": 0, "best_post_fitness": None, "wall": {"total": 0.0}}
     p, left = pace(rec, window), to_go(rec, window)
     remaining.append(left)
     post = last["best_post_fitness"]
+    by = " ".join(f"{'-' if np.isnan(r) else f'{r:.1f}':>9}" for r in returns_by_behaviour(rec, window))
     lines.append(
       f"{rec.run['seed'] if rec.run else '?':>5} {status(rec):>10} {last['generation']:>11} {last['steps']:>12} "
-      f"{last['steps'] / budget:>9.1%} {last['wall']['total']:>10.1f} {'-' if post is None else f'{post:.1f}':>10} "
+      f"{last['steps'] / budget:>9.1%} {last['wall']['total']:>10.1f} {'-' if post is None else f'{post:.1f}':>10} {by} "
       f"{'-' if p is None else f'{p[0]:.0f}':>8} {'-' if left is None else f'{left:.0f}':>8}"
     )
   steps = sum(r.generations[-1]["steps"] for r in recs if r.generations)
@@ -145,7 +164,7 @@ def main(argv: list[str] | None = None) -> int:
   p = argparse.ArgumentParser(prog="warpevo-inspect", description=__doc__)
   p.add_argument("run", help="a seed_<seed>.mcap file, or a run dir (its replications side by side)")
   p.add_argument("--csv", metavar="FILE", help="write the per-generation table as CSV (- for stdout; one log only)")
-  p.add_argument("--window", type=int, default=150, help="generations over which a run dir's pace is taken (default 150)")
+  p.add_argument("--window", type=int, default=150, help="generations over which a run dir's pace and returns by behaviour are taken (default 150)")
   a = p.parse_args(argv)
   if Path(a.run).is_dir():
     return _run_dir(a.run, a.csv, a.window)
