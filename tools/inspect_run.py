@@ -126,7 +126,7 @@ def returns_by_behaviour(rec: RunRecord, window: int) -> list[float]:
   """The training episodes' mean return per commanded behaviour over the last `window` generations: which
   behaviours a replication has learned (a failed episode's NaN is left out)."""
   r = np.array([g["returns_by_behaviour"] for g in rec.generations[-window:]], float).reshape(-1, BEHAVIOURS)
-  with np.errstate(all="ignore"), warnings.catch_warnings():
+  with warnings.catch_warnings():
     warnings.simplefilter("ignore", RuntimeWarning)  # a behaviour no episode ran in the window: NaN
     return np.nanmean(r, axis=0).tolist()
 

@@ -54,8 +54,8 @@ def _fraction(steps: float, generation: int, cfg: Config) -> float:
 
 
 def _progress(gen_stats: list, cfg: Config, started: float, frac0: list[float] | None = None, generation: int | None = None) -> str:
-  """One line per step: ``generation`` (the slowest replication's still training; the latest one's by
-  default), steps against the budget, mean best and best post-evaluation fitness over the replications'
+  """One line per step: ``generation`` (the slowest replication's still training; the most advanced
+  one's by default), steps against the budget, mean best and best post-evaluation fitness over the replications'
   latest generations, their seconds per generation and the ETA of the run: when the last replication
   reaches its budget or generation limit (whichever is nearer), each at its own pace since ``started``,
   when it was ``frac0`` done (a resumed run; 0 for each by default)."""
