@@ -84,6 +84,24 @@ def test_wall_limit_stops_cleanly_and_resume_continues_exactly(uninterrupted, tm
   assert final(uninterrupted) == final(d)
 
 
+def test_an_extended_run_logs_its_new_limit_and_keeps_it_when_resumed_again(uninterrupted, tmp_path):
+  """A finished run extended (max_generations 7 → 9) and stopped again after one generation logs the limit it
+  now runs to, so inspect and a plain resume=DIR see it: the second resume goes on to 9, not stops at 8."""
+  d = tmp_path / "extended"
+  d.mkdir()
+  for s in (1, 2):
+    (d / f"seed_{s}.mcap").write_bytes((uninterrupted / f"seed_{s}.mcap").read_bytes())
+  records = resume.load(str(d))
+  run(resume.resolve(records, ["max_generations=9", "wall_limit=1e-9"], False), str(d), records)
+  records = resume.load(str(d))
+  assert [r.config["max_generations"] for r in records.values()] == [9, 9]
+  assert [len(r.generations) for r in records.values()] == [8, 8] and not (d / "summary.json").exists()
+  run(resume.resolve(records, [], False), str(d), records)
+  records = resume.load(str(d))
+  assert [[g["generation"] for g in r.generations] for r in records.values()] == [list(range(1, 10))] * 2
+  assert (d / "summary.json").exists()
+
+
 def test_wall_limit_with_streams_stops_every_trainer_and_resumes_in_one(uninterrupted, tmp_path):
   """rollout.streams=2 (the two replications in two trainers): the wall limit drains both; resumed with
   one stream the run ends as the uninterrupted one-stream run."""

@@ -53,6 +53,14 @@ def _fraction(steps: float, generation: int, cfg: Config) -> float:
   return frac if cfg.max_generations is None else max(frac, generation / cfg.max_generations)
 
 
+def _with_limits(messages: list[tuple[str, int, dict]], cfg: Config) -> list[tuple[str, int, dict]]:
+  """A resumed log's messages with its /run config set to the step budget and generation limit the run now
+  runs to (a resume may extend or end it), so that readers — inspect, report, the next resume — see where it
+  ends. Other resumable keys (device, streams, wall_limit, …) stay as first logged: they do not change results."""
+  limits = {"budget_steps": cfg.budget_steps, "max_generations": cfg.max_generations}
+  return [(t, at, d | {"config": d["config"] | limits} if t == "/run" else d) for t, at, d in messages]
+
+
 def _progress(gen_stats: list, cfg: Config, started: float, frac0: list[float] | None = None, generation: int | None = None) -> str:
   """One line per step: ``generation`` (the slowest replication's still training; the most advanced
   one's by default), steps against the budget, mean best and best post-evaluation fitness over the replications'
@@ -186,7 +194,7 @@ class Job:
         rec = records[rep.seed]
         checkpoint.restore(rep, rec.checkpoints[-1])
         rep.training = not rep.out_of_budget()  # a raised budget or generation limit extends a finished replication
-        logs[rep.seed] = continue_log(path, rec.messages, rep.generation)
+        logs[rep.seed] = continue_log(path, _with_limits(rec.messages, cfg), rep.generation)
         logs[rep.seed].metadata("warpevo.resume", {"from_generation": rep.generation, "budget_steps": cfg.budget_steps, "max_generations": cfg.max_generations})
       logs[rep.seed].metadata("warpevo", info)
       logs[rep.seed].flush()
