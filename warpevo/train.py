@@ -239,8 +239,8 @@ class Job:
     slowest = min((r.generation for r in reps if r.training), default=None)
     if done and not cfg.quiet and (slowest is None or slowest > self.shown):
       latest = list(self.latest.values())
-      shown = max(rep.generation for rep, _ in done) if slowest is None else slowest  # None: the last ones just ended
-      print(self.label + _progress(latest, cfg, self.started, [self.frac0[rep.seed] for rep, _ in latest], shown), flush=True)
+      number = max(rep.generation for rep, _ in done) if slowest is None else slowest  # None: the last ones just ended
+      print(self.label + _progress(latest, cfg, self.started, [self.frac0[rep.seed] for rep, _ in latest], number), flush=True)
       self.shown = np.inf if slowest is None else slowest
 
   def finish(self) -> list[dict]:
