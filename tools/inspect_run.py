@@ -18,6 +18,7 @@ from pathlib import Path
 
 import numpy as np
 
+from warpevo.config import done_fraction
 from warpevo.envs import BEHAVIOURS
 from warpevo.log.reader import RunRecord, read
 
@@ -115,10 +116,8 @@ def status(rec: RunRecord) -> str:
     return "finished"
   if rec.generations:
     last, c = rec.generations[-1], rec.config
-    if last["steps"] >= c["budget_steps"]:
-      return "at budget"
-    if c["max_generations"] is not None and last["generation"] >= c["max_generations"]:
-      return "at max gen"
+    if done_fraction(last["steps"], last["generation"], c["budget_steps"], c["max_generations"]) >= 1:
+      return "at budget" if last["steps"] >= c["budget_steps"] else "at max gen"
   return "running"
 
 

@@ -157,6 +157,13 @@ class Config:
   """If the run dir already holds this run's unfinished logs (a requeued job), continue them."""
 
 
+def done_fraction(steps: float, generation: int, budget_steps: int, max_generations: int | None) -> float:
+  """How far a replication is toward the nearer of its limits (step budget, generation limit): at 1 or
+  more it has reached one and starts no further generation."""
+  frac = steps / budget_steps
+  return frac if max_generations is None else max(frac, generation / max_generations)
+
+
 NETWORK_TYPES = ("standard", "gated")
 GATED_SPLITS = ("paper", "reference_code")
 STRATEGIES = ("per_behaviour", "paired")

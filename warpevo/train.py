@@ -22,7 +22,7 @@ from omegaconf import DictConfig
 
 from . import checkpoint
 from .cli import CONF_DIR, UsageError, check_overrides
-from .config import Config, register, to_config, to_dict, validate
+from .config import Config, done_fraction, register, to_config, to_dict, validate
 from .log.arrays import encode
 from .log.writer import RunLog, continue_log
 from .stop import STOP
@@ -47,12 +47,6 @@ def versions(device: str) -> dict:
   }
 
 
-def _fraction(steps: float, generation: int, cfg: Config) -> float:
-  """How far a run is: its steps against the budget, or its generations against the limit if nearer."""
-  frac = steps / cfg.budget_steps
-  return frac if cfg.max_generations is None else max(frac, generation / cfg.max_generations)
-
-
 def _with_limits(messages: list[tuple[str, int, dict]], cfg: Config) -> list[tuple[str, int, dict]]:
   """A resumed log's messages with its /run config set to the step budget and generation limit the run now
   runs to (a resume may extend or end it), so that readers — inspect, report, the next resume — see where it
@@ -74,7 +68,7 @@ def _progress(gen_stats: list, cfg: Config, started: float, frac0: list[float] |
   elapsed = time.perf_counter() - started
   eta = 0.0
   for (_, s), f0 in zip(gen_stats, frac0 or [0.0] * len(gen_stats)):
-    f = _fraction(s["steps"], s["generation"], cfg)
+    f = done_fraction(s["steps"], s["generation"], cfg.budget_steps, cfg.max_generations)
     if f0 < f < 1:
       eta = max(eta, elapsed * (1 - f) / (f - f0))
   post_s = f"{np.nanmean(post):9.2f}" if np.isfinite(post).any() else f"{'-':>9}"
@@ -210,7 +204,7 @@ class Job:
     self.latest: dict[int, tuple] = {}
     self.shown: float = 0.0
     self.checkpointed = {rep.seed: rep.generation if records is not None else -1 for rep in runner.reps}
-    self.frac0 = {r.seed: _fraction(r.steps, r.generation, cfg) for r in runner.reps}
+    self.frac0 = {r.seed: done_fraction(r.steps, r.generation, cfg.budget_steps, cfg.max_generations) for r in runner.reps}
     self.training_started = time.perf_counter()
 
   @property

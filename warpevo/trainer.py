@@ -26,7 +26,7 @@ import time
 
 import numpy as np
 
-from .config import Config
+from .config import Config, done_fraction
 from .envs import BEHAVIOURS, get_env
 from .es import openai
 from .es.normalizer import Normalizer
@@ -108,8 +108,7 @@ class Replication:
     return self.training or self.pending is not None
 
   def out_of_budget(self) -> bool:
-    over = self.steps >= self.cfg.budget_steps
-    return over or (self.cfg.max_generations is not None and self.generation >= self.cfg.max_generations)
+    return done_fraction(self.steps, self.generation, self.cfg.budget_steps, self.cfg.max_generations) >= 1
 
   def summary(self) -> dict:
     return {
