@@ -174,7 +174,7 @@ def test_nonfinite_candidates_rank_last_and_are_counted(monkeypatch):
     seen += [s for _, s in t.step()]
   assert [s["failed"] for s in seen] == [1, 1, 1] and [s["reasons"]["nonfinite"] for s in seen] == [1, 1, 1]
   assert all(np.isfinite(s["fitness_best"]) for s in seen) and np.isfinite(t.reps[0].best_post.fitness)
-  assert "failed episodes 1 (nonfinite 1, overflow 0)" in train._progress([(t.reps[0], seen[-1])], cfg, 0.0)
+  assert "failed episodes 1 (nonfinite 1, overflow 0)" in train._progress([(t.reps[0], seen[-1])], cfg, 0.0, seen[-1]["generation"])
 
 
 def test_contact_overflow_fails_episodes_without_stopping_the_run(monkeypatch):

@@ -55,16 +55,15 @@ def _with_limits(messages: list[tuple[str, int, dict]], cfg: Config) -> list[tup
   return [(t, at, d | {"config": d["config"] | limits} if t == "/run" else d) for t, at, d in messages]
 
 
-def _progress(gen_stats: list, cfg: Config, started: float, frac0: list[float] | None = None, generation: int | None = None) -> str:
-  """One line per step: ``generation`` (the slowest replication's still training; the most advanced
-  one's by default), steps against the budget, mean best and best post-evaluation fitness over the replications'
+def _progress(gen_stats: list, cfg: Config, started: float, generation: int, frac0: list[float] | None = None) -> str:
+  """One line per step: ``generation`` (the number the line shows; Job.record passes the slowest replication's
+  still training), steps against the budget, mean best and best post-evaluation fitness over the replications'
   latest generations, their seconds per generation and the ETA of the run: when the last replication
   reaches its budget or generation limit (whichever is nearer), each at its own pace since ``started``,
   when it was ``frac0`` done (a resumed run; 0 for each by default)."""
   steps = np.array([s["steps"] for _, s in gen_stats], float)
   post = np.array([np.nan if s["best_post_fitness"] in (None, -np.inf) else s["best_post_fitness"] for _, s in gen_stats], float)
   best = np.array([s["best_fitness"] for _, s in gen_stats], float)
-  gen = max(s["generation"] for _, s in gen_stats) if generation is None else generation
   elapsed = time.perf_counter() - started
   eta = 0.0
   for (_, s), f0 in zip(gen_stats, frac0 or [0.0] * len(gen_stats)):
@@ -78,7 +77,7 @@ def _progress(gen_stats: list, cfg: Config, started: float, frac0: list[float] |
     if failed
     else ""
   )
-  return f"gen {gen:5d} | steps {_si(steps.mean())}/{_si(cfg.budget_steps)} | best {np.nanmean(best):9.2f} | best post {post_s} | {np.mean([s['wall']['generation'] for _, s in gen_stats]):6.3f} s/gen | ETA {eta:6.0f} s{bad}"
+  return f"gen {generation:5d} | steps {_si(steps.mean())}/{_si(cfg.budget_steps)} | best {np.nanmean(best):9.2f} | best post {post_s} | {np.mean([s['wall']['generation'] for _, s in gen_stats]):6.3f} s/gen | ETA {eta:6.0f} s{bad}"
 
 
 def _si(x: float) -> str:
@@ -234,7 +233,7 @@ class Job:
     if done and not cfg.quiet and (slowest is None or slowest > self.shown):
       latest = list(self.latest.values())
       number = max(rep.generation for rep, _ in done) if slowest is None else slowest  # None: the last ones just ended
-      print(self.label + _progress(latest, cfg, self.started, [self.frac0[rep.seed] for rep, _ in latest], number), flush=True)
+      print(self.label + _progress(latest, cfg, self.started, number, [self.frac0[rep.seed] for rep, _ in latest]), flush=True)
       self.shown = np.inf if slowest is None else slowest
 
   def finish(self) -> list[dict]:
