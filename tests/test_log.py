@@ -149,6 +149,31 @@ def test_inspect_projects_the_time_to_the_budget():
   assert inspect_run.to_go(RunRecord(path="y", run=rec.run, generations=gens[:1]), 4) is None
 
 
+def test_best_post_fitness_includes_the_post_evaluation_after_the_last_generation():
+  """A replication's final post-evaluation runs after its last generation: only its checkpoint and summary
+  carry it, and inspect and report show it (here 7 and 9, not the last generation's 5)."""
+  from warpevo.log.reader import RunRecord
+
+  run = {
+    "seed": 1,
+    "config": {"budget_steps": 1000, "max_generations": None, "env": {"name": "hopper"}, "network": {"type": "standard"}, "strategy": {"name": "paired"}},
+  }
+  gens = [
+    {"generation": g, "steps": 50 * g, "wall": {"total": 1.0 * g}, "best_post_fitness": f, "returns_by_behaviour": [1.0, 2.0]}
+    for g, f in ((1, float("-inf")), (2, 5.0))
+  ]
+  rec = RunRecord(path="x", run=run, generations=gens[:1])
+  assert rec.best_post_fitness is None  # no post-evaluation yet
+  rec.generations = gens
+  assert rec.best_post_fitness == 5.0
+  rec.checkpoints = [{"best": {"best_post": {"fitness": 7.0}}}]
+  assert rec.best_post_fitness == 7.0
+  assert inspect_run.progress([rec], 2).splitlines()[1].split()[6] == "7.0"
+  rec.summary = {"best_post_fitness": 9.0}
+  assert rec.best_post_fitness == 9.0
+  assert "| hopper | standard | paired | 1 | 9.00 |" in report.markdown({report.condition(rec): [rec]}, [])
+
+
 def test_statistics_against_scipy():
   a, b = [1137.0, 1250.5, 990.2, 1300.1], [1382.4, 1500.2, 1201.0, 1444.4, 1390.0]
   s = Summary.of(a)

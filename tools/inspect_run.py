@@ -80,7 +80,7 @@ def describe(rec: RunRecord) -> str:
     )
   elif rec.generations:
     g = rec.generations[-1]
-    lines.append(f"last generation: {g['generation']}, {g['steps']} steps, best post-evaluation so far {g['best_post_fitness']}")
+    lines.append(f"last generation: {g['generation']}, {g['steps']} steps, best post-evaluation so far {rec.best_post_fitness}")
   return "\n".join(lines)
 
 
@@ -140,10 +140,10 @@ def progress(recs: list[RunRecord], window: int) -> str:
   ]
   remaining = []
   for rec in recs:
-    last: dict = rec.generations[-1] if rec.generations else {"generation": 0, "steps": 0, "best_post_fitness": None, "wall": {"total": 0.0}}
+    last: dict = rec.generations[-1] if rec.generations else {"generation": 0, "steps": 0, "wall": {"total": 0.0}}
     p, left = pace(rec, window), to_go(rec, window)
     remaining.append(left)
-    post = last["best_post_fitness"]
+    post = rec.best_post_fitness
     by = " ".join(f"{'-' if np.isnan(r) else f'{r:.1f}':>9}" for r in returns_by_behaviour(rec, window))
     lines.append(
       f"{rec.run['seed'] if rec.run else '?':>5} {status(rec):>10} {last['generation']:>11} {last['steps']:>12} "

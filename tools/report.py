@@ -30,21 +30,13 @@ def condition(rec: RunRecord) -> tuple[str, str, str]:
   return (c["env"]["name"], net, c["strategy"]["name"])
 
 
-def final_fitness(rec: RunRecord) -> float | None:
-  """Best post-evaluation fitness: the summary's, else (a cut run) the last generation's."""
-  if rec.summary is not None:
-    return rec.summary["best_post_fitness"]
-  values = [g["best_post_fitness"] for g in rec.generations if g["best_post_fitness"] is not None]
-  return values[-1] if values else None
-
-
 def collect(dirs: list[str]) -> dict[tuple, list[RunRecord]]:
   groups: dict[tuple, list[RunRecord]] = defaultdict(list)
   for d in dirs:
     paths = [Path(d)] if Path(d).is_file() else sorted(Path(d).rglob("seed_*.mcap"))
     for p in paths:
       rec = read(str(p))
-      if rec.run is not None and final_fitness(rec) is not None:
+      if rec.run is not None and rec.best_post_fitness is not None:
         groups[condition(rec)].append(rec)
   return dict(sorted(groups.items()))
 
@@ -93,7 +85,7 @@ def figures(groups: dict, out: Path) -> list[str]:
   plt.close(fig)
   names.append("curves.png")
   fig, ax = plt.subplots(figsize=(max(4, 1.6 * len(groups)), 4))
-  ax.boxplot([np.array([final_fitness(r) for r in recs], dtype=float) for recs in groups.values()])
+  ax.boxplot([np.array([r.best_post_fitness for r in recs], dtype=float) for recs in groups.values()])
   ax.set_xticks(range(1, len(groups) + 1), ["\n".join(k) for k in groups], fontsize=8)
   ax.set_ylabel("best post-evaluation fitness")
   fig.tight_layout()
@@ -107,7 +99,7 @@ def markdown(groups: dict, figs: list[str]) -> str:
   lines = ["# warpevo report", "", "Best post-evaluation fitness per replication, grouped by condition. Population sd (ddof 0), as the study reported.", ""]
   lines += ["| env | network | strategy | n | mean | sd | median | min | max | paper (n, mean, sd) |", "|---|---|---|---|---|---|---|---|---|---|"]
   for key, recs in groups.items():
-    s = Summary.of([final_fitness(r) for r in recs])
+    s = Summary.of([r.best_post_fitness for r in recs])
     paper = PAPER.get(key)
     ptxt = "—" if paper is None else f"{paper[0]}, {paper[1]:.2f}, " + ("—" if paper[2] is None else f"{paper[2]:.2f}")
     lines.append(f"| {key[0]} | {key[1]} | {key[2]} | {s.n} | {s.mean:.2f} | {s.sd:.2f} | {s.median:.2f} | {s.minimum:.2f} | {s.maximum:.2f} | {ptxt} |")
@@ -117,7 +109,7 @@ def markdown(groups: dict, figs: list[str]) -> str:
     lines += ["", "Mann–Whitney U (two-sided) between conditions of one env; effect: rank-biserial r = 2U/(n1·n2) − 1 (> 0: the first is larger).", ""]
     lines += ["| first | second | U | p | effect r |", "|---|---|---|---|---|"]
     for a, b in pairs:
-      c = compare([final_fitness(r) for r in groups[a]], [final_fitness(r) for r in groups[b]])
+      c = compare([r.best_post_fitness for r in groups[a]], [r.best_post_fitness for r in groups[b]])
       lines.append(f"| {' / '.join(a)} | {' / '.join(b)} | {c.u:.1f} | {c.p:.4g} | {c.effect:+.3f} |")
   incomplete = [r.path for recs in groups.values() for r in recs if not r.complete]
   if incomplete:

@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import dataclasses
 import json
+import math
 import struct
 
 from mcap.exceptions import EndOfFile, InvalidMagic
@@ -33,6 +34,18 @@ class RunRecord:
   @property
   def config(self) -> dict:
     return self.run["config"] if self.run else {}
+
+  @property
+  def best_post_fitness(self) -> float | None:
+    """The best post-evaluation fitness the log holds: the summary's, else the larger of the last
+    generation's and the last checkpoint's — a replication's final post-evaluation runs after its last
+    generation, so only its checkpoint and summary carry it; None before any post-evaluation."""
+    if self.summary is not None:
+      return self.summary["best_post_fitness"]
+    last_generation = self.generations[-1]["best_post_fitness"] if self.generations else None
+    last_checkpoint = self.checkpoints[-1]["best"]["best_post"]["fitness"] if self.checkpoints else None
+    seen = [x for x in (last_generation, last_checkpoint) if x is not None and math.isfinite(x)]
+    return max(seen) if seen else None
 
 
 _SLOTS = {"/run": "run", "/summary": "summary"}
