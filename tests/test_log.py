@@ -137,9 +137,9 @@ def test_inspect_projects_the_time_to_the_budget():
   assert inspect_run.to_go(rec, 4) == 5.0
   assert "the slowest needs 5 s more" in inspect_run.progress([rec], 4)
   assert inspect_run.status(rec) == "running"
-  assert inspect_run.returns_by_behaviour(rec, 4) == [4.5, 9.0]  # generations 3–6
+  assert rec.returns_by_behaviour(4) == [4.5, 9.0]  # generations 3–6
   gens[-1]["returns_by_behaviour"] = [6.0, float("nan")]  # no behaviour-2 episode ended well in generation 6
-  assert inspect_run.returns_by_behaviour(rec, 4) == [4.5, 8.0]
+  assert rec.returns_by_behaviour(4) == [4.5, 8.0]
   assert inspect_run.progress([rec], 4).splitlines()[1].split()[7:9] == ["4.5", "8.0"]
   rec.run["config"]["max_generations"] = 6
   assert inspect_run.status(rec) == "at max gen" and inspect_run.to_go(rec, 4) == 0.0
@@ -171,7 +171,7 @@ def test_best_post_fitness_includes_the_post_evaluation_after_the_last_generatio
   assert inspect_run.progress([rec], 2).splitlines()[1].split()[6] == "7.0"
   rec.summary = {"best_post_fitness": 9.0}
   assert rec.best_post_fitness == 9.0
-  assert "| hopper | standard | paired | 1 | 9.00 |" in report.markdown({report.condition(rec): [rec]}, [])
+  assert "| hopper | standard | paired | 1 | 9.00 |" in report.markdown({report.condition(rec): [rec]}, [], 2)
 
 
 def test_statistics_against_scipy():
@@ -189,9 +189,28 @@ def test_report(runs, capsys):
   text = (runs / "report" / "report.md").read_text()
   assert "| hopper | standard | paired | 2 |" in text and "11, 1382.38, 192.29" in text
   assert "| hopper / standard / paired | hopper / standard / per_behaviour |" in text
+  assert "Training return by commanded behaviour: each replication's mean over its last 150 generations." in text
   for png in ("curves.png", "boxplot.png"):
     assert (runs / "report" / png).stat().st_size > 5000
   assert report.main([str(runs / "nowhere")]) == 2
+
+
+def test_report_compares_the_returns_by_behaviour():
+  """Hand-computed: behaviour 1 of A (10, 20, 30) beats all of B's (1, 2, 3): U 9 of 9, r +1, exact p 0.1;
+  a replication with no behaviour-2 episode in the window (NaN) is left out of behaviour 2 (B: 4, 6)."""
+  from warpevo.log.reader import RunRecord
+
+  def rec(b1, b2):
+    return RunRecord(path="x", generations=[{"returns_by_behaviour": [b1 + 1.0, b2]}, {"returns_by_behaviour": [b1 - 1.0, b2]}])
+
+  a, b = ("hopper", "gated", "paired"), ("hopper", "standard", "paired")
+  groups = {a: [rec(10, 5.0), rec(20, 7.0), rec(30, 9.0)], b: [rec(1, 4.0), rec(2, float("nan")), rec(3, 6.0)]}
+  lines = report.behaviour_tables(groups, [(a, b)], 2)
+  assert "| hopper | gated | paired | 3 | 20.0 (10.0–30.0) | 7.0 (5.0–9.0) |" in lines
+  assert "| hopper | standard | paired | 3 | 2.0 (1.0–3.0) | 5.0 (4.0–6.0) |" in lines
+  assert "| hopper / gated / paired | hopper / standard / paired | 1 | 9.0 | 0.1 | +1.000 |" in lines
+  c = sps.mannwhitneyu([5.0, 7.0, 9.0], [4.0, 6.0], alternative="two-sided")
+  assert f"| hopper / gated / paired | hopper / standard / paired | 2 | {c.statistic:.1f} | {c.pvalue:.4g} | {2 * c.statistic / 6 - 1:+.3f} |" in lines
 
 
 def test_report_curves_stop_where_every_replication_has_data():

@@ -53,6 +53,7 @@ CASES: list[tuple[str, list[str], str]] = [
   ("warpevo-inspect", ["{dir}/finished", "--window", "0"], "--window=0 must be >= 1"),
   ("warpevo-report", ["{dir}/nowhere"], "no such file or directory: '{dir}/nowhere'"),
   ("warpevo-report", ["{dir}/empty"], "no warpevo run logs (seed_*.mcap) with a post-evaluation under '{dir}/empty'"),
+  ("warpevo-report", ["{dir}/finished", "--window", "0"], "--window=0 must be >= 1"),
   ("warpevo-replay", ["{dir}/missing.mcap"], "no such file: '{dir}/missing.mcap'"),
   ("warpevo-replay", ["{dir}/junk.mcap"], "'{dir}/junk.mcap' is not a warpevo run log (not an MCAP file: bad magic bytes)"),
 ]

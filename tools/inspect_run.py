@@ -13,7 +13,6 @@ from __future__ import annotations
 import argparse
 import csv
 import sys
-import warnings
 from pathlib import Path
 
 import numpy as np
@@ -121,15 +120,6 @@ def status(rec: RunRecord) -> str:
   return "running"
 
 
-def returns_by_behaviour(rec: RunRecord, window: int) -> list[float]:
-  """The training episodes' mean return per commanded behaviour over the last `window` generations: which
-  behaviours a replication has learned (a failed episode's NaN is left out)."""
-  r = np.array([g["returns_by_behaviour"] for g in rec.generations[-window:]], float).reshape(-1, BEHAVIOURS)
-  with warnings.catch_warnings():
-    warnings.simplefilter("ignore", RuntimeWarning)  # a behaviour no episode ran in the window: NaN
-    return np.nanmean(r, axis=0).tolist()
-
-
 def progress(recs: list[RunRecord], window: int) -> str:
   """One line per replication and a total: where the run stands, what it has learned per behaviour and how
   long it still needs."""
@@ -144,7 +134,7 @@ def progress(recs: list[RunRecord], window: int) -> str:
     p, left = pace(rec, window), to_go(rec, window)
     remaining.append(left)
     post = rec.best_post_fitness
-    by = " ".join(f"{'-' if np.isnan(r) else f'{r:.1f}':>9}" for r in returns_by_behaviour(rec, window))
+    by = " ".join(f"{'-' if np.isnan(r) else f'{r:.1f}':>9}" for r in rec.returns_by_behaviour(window))
     lines.append(
       f"{rec.run['seed'] if rec.run else '?':>5} {status(rec):>10} {last['generation']:>11} {last['steps']:>12} "
       f"{last['steps'] / budget:>9.1%} {last['wall']['total']:>10.1f} {'-' if post is None else f'{post:.1f}':>10} {by} "

@@ -4,7 +4,8 @@ Finds every ``seed_*.mcap`` under the given directories (a run dir, a multirun d
 replications by condition (env, network, strategy), and writes into ``--out`` (default ``DIR/report``):
 ``report.md`` (per condition n, mean, population sd, median of best post-evaluation fitness, the paper's
 numbers where the condition matches, Mann–Whitney U, p and rank-biserial effect size between conditions
-of the same env), ``curves.png`` (best post-evaluation fitness over steps, mean ± sd band per condition, up
+of the same env; the same for the training return per commanded behaviour over each replication's last
+``--window`` generations: which behaviour a condition learns or misses), ``curves.png`` (best post-evaluation fitness over steps, mean ± sd band per condition, up
 to the steps all its replications reached)
 and ``boxplot.png``.
 """
@@ -20,6 +21,7 @@ from pathlib import Path
 
 import numpy as np
 
+from warpevo.envs import BEHAVIOURS
 from warpevo.log.reader import RunRecord, read
 from warpevo.stats import PAPER, Summary, compare
 
@@ -95,7 +97,31 @@ def figures(groups: dict, out: Path) -> list[str]:
   return names
 
 
-def markdown(groups: dict, figs: list[str]) -> str:
+def behaviour_tables(groups: dict, pairs: list[tuple], window: int) -> list[str]:
+  """Which behaviours each condition learned: the training episodes' mean return per commanded behaviour
+  over each replication's last `window` generations (inspect's ``return bN``), and U tests between
+  conditions per behaviour (a replication with no episode of a behaviour in the window is left out)."""
+  by = {key: np.array([r.returns_by_behaviour(window) for r in recs], float) for key, recs in groups.items()}
+  heads = " | ".join(f"behaviour {b + 1}: median (min–max)" for b in range(BEHAVIOURS))
+  lines = ["", f"Training return by commanded behaviour: each replication's mean over its last {window} generations.", ""]
+  lines += [f"| env | network | strategy | n | {heads} |", "|---|---|---|---|" + "---|" * BEHAVIOURS]
+  for key, r in by.items():
+    cells = []
+    for col in r.T:
+      s = Summary.of(col[np.isfinite(col)])
+      cells.append(f"{s.median:.1f} ({s.minimum:.1f}–{s.maximum:.1f})")
+    lines.append(f"| {key[0]} | {key[1]} | {key[2]} | {len(r)} | {' | '.join(cells)} |")
+  if pairs:
+    lines += ["", "| first | second | behaviour | U | p | effect r |", "|---|---|---|---|---|---|"]
+    for a, b in pairs:
+      for k in range(BEHAVIOURS):
+        x, y = by[a][:, k], by[b][:, k]
+        c = compare(x[np.isfinite(x)], y[np.isfinite(y)])
+        lines.append(f"| {' / '.join(a)} | {' / '.join(b)} | {k + 1} | {c.u:.1f} | {c.p:.4g} | {c.effect:+.3f} |")
+  return lines
+
+
+def markdown(groups: dict, figs: list[str], window: int) -> str:
   lines = ["# warpevo report", "", "Best post-evaluation fitness per replication, grouped by condition. Population sd (ddof 0), as the study reported.", ""]
   lines += ["| env | network | strategy | n | mean | sd | median | min | max | paper (n, mean, sd) |", "|---|---|---|---|---|---|---|---|---|---|"]
   for key, recs in groups.items():
@@ -111,6 +137,7 @@ def markdown(groups: dict, figs: list[str]) -> str:
     for a, b in pairs:
       c = compare([r.best_post_fitness for r in groups[a]], [r.best_post_fitness for r in groups[b]])
       lines.append(f"| {' / '.join(a)} | {' / '.join(b)} | {c.u:.1f} | {c.p:.4g} | {c.effect:+.3f} |")
+  lines += behaviour_tables(groups, pairs, window)
   incomplete = [r.path for recs in groups.values() for r in recs if not r.complete]
   if incomplete:
     lines += ["", f"Incomplete runs (last recorded best post-evaluation used): {', '.join(incomplete)}"]
@@ -127,7 +154,11 @@ def main(argv: list[str] | None = None) -> int:
   p = argparse.ArgumentParser(prog="warpevo-report", description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
   p.add_argument("dirs", nargs="+", help="run dirs, multirun dirs or MCAP files")
   p.add_argument("--out", help="output directory (default: DIR/report of the first DIR)")
+  p.add_argument("--window", type=int, default=150, help="generations over which the returns by behaviour are taken (default 150, as warpevo-inspect)")
   a = p.parse_args(argv)
+  if a.window < 1:
+    print(f"warpevo-report: error: --window={a.window} must be >= 1", file=sys.stderr)
+    return 2
   missing = [d for d in a.dirs if not os.path.exists(d)]
   if missing:
     print(f"warpevo-report: error: no such file or directory: {missing[0]!r}", file=sys.stderr)
@@ -138,7 +169,7 @@ def main(argv: list[str] | None = None) -> int:
     return 2
   out = Path(a.out or (Path(a.dirs[0]) if Path(a.dirs[0]).is_dir() else Path(a.dirs[0]).parent) / "report")
   out.mkdir(parents=True, exist_ok=True)
-  text = markdown(groups, figures(groups, out))
+  text = markdown(groups, figures(groups, out), a.window)
   (out / "report.md").write_text(text)
   print(text)
   print(f"written: {out / 'report.md'}")

@@ -7,10 +7,13 @@ import dataclasses
 import json
 import math
 import struct
+import warnings
 
+import numpy as np
 from mcap.exceptions import EndOfFile, InvalidMagic
 from mcap.reader import NonSeekingReader
 
+from ..envs import BEHAVIOURS
 from . import schemas
 
 
@@ -46,6 +49,14 @@ class RunRecord:
     last_checkpoint = self.checkpoints[-1]["best"]["best_post"]["fitness"] if self.checkpoints else None
     seen = [x for x in (last_generation, last_checkpoint) if x is not None and math.isfinite(x)]
     return max(seen) if seen else None
+
+  def returns_by_behaviour(self, window: int) -> list[float]:
+    """The training episodes' mean return per commanded behaviour over the last `window` generations: which
+    behaviours a replication has learned (a failed episode's NaN is left out; NaN where none ran)."""
+    r = np.array([g["returns_by_behaviour"] for g in self.generations[-window:]], float).reshape(-1, BEHAVIOURS)
+    with warnings.catch_warnings():
+      warnings.simplefilter("ignore", RuntimeWarning)  # a behaviour no episode ran in the window: NaN
+      return np.nanmean(r, axis=0).tolist()
 
 
 _SLOTS = {"/run": "run", "/summary": "summary"}
