@@ -211,6 +211,10 @@ def test_report_compares_the_returns_by_behaviour():
   assert "| hopper / gated / paired | hopper / standard / paired | 1 | 9.0 | 0.1 | +1.000 |" in lines
   c = sps.mannwhitneyu([5.0, 7.0, 9.0], [4.0, 6.0], alternative="two-sided")
   assert f"| hopper / gated / paired | hopper / standard / paired | 2 | {c.statistic:.1f} | {c.pvalue:.4g} | {2 * c.statistic / 6 - 1:+.3f} |" in lines
+  groups[b] = [rec(1, float("nan"))]  # no replication of B ran behaviour 2 in the window: no median, no test
+  lines = report.behaviour_tables(groups, [(a, b)], 2)
+  assert "| hopper | standard | paired | 1 | 1.0 (1.0–1.0) | — |" in lines
+  assert "| hopper / gated / paired | hopper / standard / paired | 2 | — | — | — |" in lines
 
 
 def test_report_curves_stop_where_every_replication_has_data():

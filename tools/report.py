@@ -5,9 +5,9 @@ replications by condition (env, network, strategy), and writes into ``--out`` (d
 ``report.md`` (per condition n, mean, population sd, median of best post-evaluation fitness, the paper's
 numbers where the condition matches, Mann–Whitney U, p and rank-biserial effect size between conditions
 of the same env; the same for the training return per commanded behaviour over each replication's last
-``--window`` generations: which behaviour a condition learns or misses), ``curves.png`` (best post-evaluation fitness over steps, mean ± sd band per condition, up
-to the steps all its replications reached)
-and ``boxplot.png``.
+``--window`` generations: which behaviour a condition learns or misses), ``curves.png`` (best
+post-evaluation fitness over steps, mean ± sd band per condition, up to the steps all its replications
+reached) and ``boxplot.png``.
 """
 
 from __future__ import annotations
@@ -105,19 +105,20 @@ def behaviour_tables(groups: dict, pairs: list[tuple], window: int) -> list[str]
   heads = " | ".join(f"behaviour {b + 1}: median (min–max)" for b in range(BEHAVIOURS))
   lines = ["", f"Training return by commanded behaviour: each replication's mean over its last {window} generations.", ""]
   lines += [f"| env | network | strategy | n | {heads} |", "|---|---|---|---|" + "---|" * BEHAVIOURS]
-  for key, r in by.items():
+  ran = {key: [col[np.isfinite(col)] for col in r.T] for key, r in by.items()}  # per behaviour, the replications that ran it
+  for key, cols in ran.items():
     cells = []
-    for col in r.T:
-      s = Summary.of(col[np.isfinite(col)])
-      cells.append(f"{s.median:.1f} ({s.minimum:.1f}–{s.maximum:.1f})")
-    lines.append(f"| {key[0]} | {key[1]} | {key[2]} | {len(r)} | {' | '.join(cells)} |")
+    for col in cols:
+      s = Summary.of(col) if col.size else None
+      cells.append("—" if s is None else f"{s.median:.1f} ({s.minimum:.1f}–{s.maximum:.1f})")
+    lines.append(f"| {key[0]} | {key[1]} | {key[2]} | {len(by[key])} | {' | '.join(cells)} |")
   if pairs:
     lines += ["", "| first | second | behaviour | U | p | effect r |", "|---|---|---|---|---|---|"]
     for a, b in pairs:
-      for k in range(BEHAVIOURS):
-        x, y = by[a][:, k], by[b][:, k]
-        c = compare(x[np.isfinite(x)], y[np.isfinite(y)])
-        lines.append(f"| {' / '.join(a)} | {' / '.join(b)} | {k + 1} | {c.u:.1f} | {c.p:.4g} | {c.effect:+.3f} |")
+      for k, (x, y) in enumerate(zip(ran[a], ran[b])):
+        c = compare(x, y) if x.size and y.size else None
+        stats = "— | — | —" if c is None else f"{c.u:.1f} | {c.p:.4g} | {c.effect:+.3f}"
+        lines.append(f"| {' / '.join(a)} | {' / '.join(b)} | {k + 1} | {stats} |")
   return lines
 
 
