@@ -159,8 +159,7 @@ def test_best_post_fitness_includes_the_post_evaluation_after_the_last_generatio
     "config": {"budget_steps": 1000, "max_generations": None, "env": {"name": "hopper"}, "network": {"type": "standard"}, "strategy": {"name": "paired"}},
   }
   gens = [
-    {"generation": g, "steps": 50 * g, "wall": {"total": 1.0 * g}, "best_post_fitness": f, "returns_by_behaviour": [1.0, 2.0]}
-    for g, f in ((1, float("-inf")), (2, 5.0))
+    {"generation": g, "steps": 50 * g, "wall": {"total": 1.0 * g}, "best_post_fitness": f, "returns_by_behaviour": [1.0, 2.0]} for g, f in ((1, None), (2, 5.0))
   ]
   rec = RunRecord(path="x", run=run, generations=gens[:1])
   assert rec.best_post_fitness is None  # no post-evaluation yet

@@ -5,7 +5,6 @@ from __future__ import annotations
 
 import dataclasses
 import json
-import math
 import struct
 import warnings
 
@@ -47,7 +46,7 @@ class RunRecord:
       return self.summary["best_post_fitness"]
     last_generation = self.generations[-1]["best_post_fitness"] if self.generations else None
     last_checkpoint = self.checkpoints[-1]["best"]["best_post"]["fitness"] if self.checkpoints else None
-    seen = [x for x in (last_generation, last_checkpoint) if x is not None and math.isfinite(x)]
+    seen = [x for x in (last_generation, last_checkpoint) if x is not None]  # the writer logs -inf as null
     return max(seen) if seen else None
 
   def returns_by_behaviour(self, window: int) -> list[float]:
