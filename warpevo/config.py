@@ -145,7 +145,8 @@ class Config:
   together: bool = False
   """Multirun (``-m``) with Hydra's basic launcher: run the sweep's jobs side by side in this one process
   instead of one after another — every job's trainers take turns, each on its own CUDA stream, so small
-  jobs share the GPU. Results are as if run apart; progress lines are prefixed ``[job N]``."""
+  jobs share the GPU (four jobs of the study's 11 Hopper replications: 2.38× the steps/s of one alone on an
+  H100, BENCHMARKS.md). Results are as if run apart; progress lines are prefixed ``[job N]``."""
   checkpoint_every: int = 100
   """Generations between checkpoints in the log (and one at the end, and at a wall_limit or signal stop).
   What a kill can lose; each costs ~51 KB (Hopper) or ~160 KB (Ant) of log, against ~0.2 KB per generation."""
