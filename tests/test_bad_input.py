@@ -6,11 +6,11 @@ import sys
 import pytest
 
 from warpevo.cli import UsageError, check_overrides
-from warpevo.tools import inspect_run, replay, report
+from warpevo.tools import carry, inspect_run, replay, report
 from warpevo.tools.bad_inputs import CASES
 from warpevo.train import run
 
-TOOLS = {"warpevo-inspect": inspect_run.main, "warpevo-report": report.main, "warpevo-replay": replay.main}
+TOOLS = {"warpevo-inspect": inspect_run.main, "warpevo-report": report.main, "warpevo-replay": replay.main, "warpevo-carry": carry.main}
 
 
 @pytest.fixture(scope="module")

@@ -56,4 +56,12 @@ CASES: list[tuple[str, list[str], str]] = [
   ("warpevo-report", ["{dir}/finished", "--window", "0"], "--window=0 must be >= 1"),
   ("warpevo-replay", ["{dir}/missing.mcap"], "no such file: '{dir}/missing.mcap'"),
   ("warpevo-replay", ["{dir}/junk.mcap"], "'{dir}/junk.mcap' is not a warpevo run log (not an MCAP file: bad magic bytes)"),
+  ("warpevo-carry", ["stub", "{dir}/nowhere", "{dir}/stub"], "stub='{dir}/nowhere': no such directory"),
+  ("warpevo-carry", ["stub", "{dir}/finished", "{dir}/finished"], "stub: '{dir}/finished' exists and is not an empty directory"),
+  ("warpevo-carry", ["merge", "{dir}/empty", "{dir}/finished"], "merge='{dir}/empty': no seed_*.mcap run logs there"),
+  (
+    "warpevo-carry",
+    ["merge", "{dir}/corrupt", "{dir}/finished"],
+    "merge='{dir}/corrupt': seed_1.mcap is not a readable warpevo log (not an MCAP file: bad magic bytes)",
+  ),
 ]

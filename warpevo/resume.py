@@ -51,21 +51,21 @@ def finished(run_dir: str) -> bool:
   return (Path(run_dir) / "summary.json").exists()
 
 
-def load(run_dir: str) -> dict[int, RunRecord]:
-  """The run's logs by seed; ValueError (one line) when there is nothing to resume."""
+def load(run_dir: str, who: str = "resume") -> dict[int, RunRecord]:
+  """The run's logs by seed; ValueError (one line, starting ``who=RUN_DIR``) when there is nothing to resume."""
   d = Path(run_dir)
   if not d.is_dir():
-    raise ValueError(f"resume={run_dir!r}: no such directory")
+    raise ValueError(f"{who}={run_dir!r}: no such directory")
   paths = sorted(d.glob("seed_*.mcap"))
   if not paths:
-    raise ValueError(f"resume={run_dir!r}: no seed_*.mcap run logs there")
+    raise ValueError(f"{who}={run_dir!r}: no seed_*.mcap run logs there")
   records = {}
   for p in paths:
     rec = read(str(p))
     if rec.run is None:
-      raise ValueError(f"resume={run_dir!r}: {p.name} is not a readable warpevo log ({rec.truncated})")
+      raise ValueError(f"{who}={run_dir!r}: {p.name} is not a readable warpevo log ({rec.truncated})")
     if not rec.checkpoints:
-      raise ValueError(f"resume={run_dir!r}: {p.name} holds no checkpoint yet (the run died in its first generations)")
+      raise ValueError(f"{who}={run_dir!r}: {p.name} holds no checkpoint yet (the run died in its first generations)")
     records[rec.run["seed"]] = rec
   return records
 

@@ -1,0 +1,115 @@
+"""A run dir carried to another machine as a stub, and what it trained there merged back.
+
+A run that trains in short calls on a machine that keeps nothing between sessions travels there and back
+each time, and its logs grow with every generation and checkpoint (`runs/h11`: 42 MB for 11 Hopper
+replications, more than one device call carries), while what its future depends on is each replication's
+last checkpoint (~50 KB for the Hopper). ``stub`` writes a run dir whose logs hold only each replication's
+/run message and last /checkpoint: ``resume=`` continues it exactly as it would the full dir, since a
+resume restarts from the last checkpoint and drops what came after it. ``merge`` joins that continuation
+(the segment) back onto the full logs: the full log up to the stub's checkpoint, then all the segment
+logged after it — the log that resuming the full dir there would have written.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import json
+import os
+import shutil
+import struct
+from pathlib import Path
+
+from mcap.exceptions import EndOfFile
+from mcap.reader import NonSeekingReader
+
+from . import resume
+from .log.reader import RunRecord
+from .log.writer import KEPT_ON_RESUME, RunLog
+
+SUMMARY = "summary.json"
+
+
+def stub(run_dir: str, out_dir: str) -> list[str]:
+  """Writes the stub of ``run_dir`` into the new or empty ``out_dir``; returns the logs written."""
+  records = resume.load(run_dir, who="stub")
+  out = Path(out_dir)
+  if out.exists() and (not out.is_dir() or any(out.iterdir())):
+    raise ValueError(f"stub: {out_dir!r} exists and is not an empty directory")
+  out.mkdir(parents=True, exist_ok=True)
+  written = []
+  for rec in records.values():
+    last = max(i for i, (topic, _, _) in enumerate(rec.messages) if topic == "/checkpoint")
+    path = out / Path(rec.path).name
+    log = RunLog(str(path))
+    for i, (topic, log_time, data) in enumerate(rec.messages):
+      if topic == "/run" or i == last:
+        log.write(topic, data, log_time=log_time)
+    log.close()
+    written.append(str(path))
+  if (Path(run_dir) / SUMMARY).exists():  # a finished run: resuming its stub needs a raised limit, as the run's own
+    shutil.copy2(Path(run_dir) / SUMMARY, out / SUMMARY)
+  return written
+
+
+def _raw(path: str) -> tuple[list[tuple[str, int, dict]], list[tuple[str, dict]]]:
+  """Every message of a log (all channels, file order) and its metadata records — of a log cut short (a
+  killed call), those before the cut, as the reader and a resume take them."""
+  messages: list[tuple[str, int, dict]] = []
+  metadata: list[tuple[str, dict]] = []
+  with contextlib.suppress(EndOfFile, struct.error), open(path, "rb") as f:
+    for _, c, m in NonSeekingReader(f).iter_messages(log_time_order=False):
+      messages.append((c.topic, m.log_time, json.loads(m.data)))
+  with contextlib.suppress(EndOfFile, struct.error), open(path, "rb") as f:
+    for md in NonSeekingReader(f).iter_metadata():
+      metadata.append((md.name, dict(md.metadata)))
+  return messages, metadata
+
+
+def _continues(full: RunRecord, segment: RunRecord) -> bool:
+  """Whether ``segment`` grew from this log's stub; False when ``full`` already holds it (merged before);
+  ValueError when it does neither."""
+  first, start = segment.checkpoints[0], segment.checkpoints[0]["generation"]
+  if full.checkpoints[-1] == first:
+    return True
+  if full.checkpoints[-1] == segment.checkpoints[-1] and first in full.checkpoints:
+    return False
+  raise ValueError(
+    f"merge: {segment.path} does not continue {full.path}: its first checkpoint (generation {start}) is not that log's "
+    f"last (generation {full.checkpoints[-1]['generation']}); merge only what a stub of this run dir trained"
+  )
+
+
+def merge(segment_dir: str, run_dir: str) -> list[str]:
+  """Merges the continued stub ``segment_dir`` into ``run_dir`` (its logs and summary.json); returns the logs
+  rewritten. Every log is checked before any is replaced, and each is replaced whole."""
+  segments, fulls = resume.load(segment_dir, who="merge"), resume.load(run_dir, who="merge")
+  if set(segments) != set(fulls):
+    raise ValueError(f"merge: {segment_dir!r} has logs for seeds {sorted(segments)}, {run_dir!r} for seeds {sorted(fulls)}")
+  todo = [(fulls[seed], segments[seed]) for seed in sorted(segments) if _continues(fulls[seed], segments[seed])]
+  written = []
+  for full, segment in todo:
+    start = segment.checkpoints[0]["generation"]
+    messages, metadata = _raw(segment.path)
+    opened = next(i for i, (topic, _, _) in enumerate(messages) if topic == "/checkpoint")
+    tmp = full.path + ".merge"
+    log = RunLog(tmp)
+    _, run_time, run = next(m for m in messages if m[0] == "/run")
+    log.write("/run", run, log_time=run_time)  # the segment's: it holds the limits the run now runs to
+    for topic, log_time, data in full.messages:
+      if topic in KEPT_ON_RESUME and topic != "/run" and data.get("generation", 0) <= start:
+        log.write(topic, data, log_time=log_time)
+    for topic, log_time, data in messages[opened + 1 :]:
+      log.write(topic, data, log_time=log_time)
+    for name, values in metadata:
+      log.metadata(name, values)
+    log.close()
+    written.append(tmp)
+  for tmp in written:
+    os.replace(tmp, tmp.removesuffix(".merge"))
+  summary = Path(segment_dir) / SUMMARY
+  if summary.exists():
+    shutil.copy2(summary, Path(run_dir) / (SUMMARY + ".tmp"))
+    os.replace(Path(run_dir) / (SUMMARY + ".tmp"), Path(run_dir) / SUMMARY)
+  elif written:
+    (Path(run_dir) / SUMMARY).unlink(missing_ok=True)  # extended there and not finished yet
+  return [w.removesuffix(".merge") for w in written]
