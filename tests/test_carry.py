@@ -128,3 +128,16 @@ def test_a_cut_segment_merges_what_it_holds(finished, tmp_path):
     assert [g["generation"] for g in merged.generations] == list(range(1, 5 + len(cut[s].generations)))
     assert merged.checkpoints[-1] == cut[s].checkpoints[-1]
   assert not (carried / "summary.json").exists()
+
+
+def test_compact_keeps_every_message_in_fewer_bytes(finished, tmp_path):
+  d = tmp_path / "run"
+  shutil.copytree(finished, d)
+  _resume(d, "max_generations=12")  # eight generations more, each closing its own chunk
+  before = {s: _raw(str(d / f"seed_{s}.mcap")) for s in SEEDS}
+  sizes = {s: (d / f"seed_{s}.mcap").stat().st_size for s in SEEDS}
+  assert carry_tool.main(["compact", str(d)]) == 0
+  for s in SEEDS:
+    assert _raw(str(d / f"seed_{s}.mcap")) == before[s]  # messages with their log times, and metadata
+    assert (d / f"seed_{s}.mcap").stat().st_size < sizes[s]
+    assert read(str(d / f"seed_{s}.mcap")).complete

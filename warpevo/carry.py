@@ -7,7 +7,8 @@ last checkpoint (~50 KB for the Hopper). ``stub`` writes a run dir whose logs ho
 /run message and last /checkpoint: ``resume=`` continues it exactly as it would the full dir, since a
 resume restarts from the last checkpoint and drops what came after it. ``merge`` joins that continuation
 (the segment) back onto the full logs: the full log up to the stub's checkpoint, then all the segment
-logged after it — the log that resuming the full dir there would have written.
+logged after it — the log that resuming the full dir there would have written. ``compact`` rewrites a run dir's logs in
+full-size chunks: a segment's generations come back in a third of the bytes.
 """
 
 from __future__ import annotations
@@ -65,6 +66,31 @@ def _raw(path: str) -> tuple[list[tuple[str, int, dict]], list[tuple[str, dict]]
   return messages, metadata
 
 
+def _rewrite(path: str, messages: list[tuple[str, int, dict]], metadata: list[tuple[str, dict]]) -> str:
+  """Writes the messages and metadata records as a log at ``path`` + ".tmp" (64 KB chunks); returns that path."""
+  tmp = path + ".tmp"
+  log = RunLog(tmp)
+  for topic, log_time, data in messages:
+    log.write(topic, data, log_time=log_time)
+  for name, values in metadata:
+    log.metadata(name, values)
+  log.close()
+  return tmp
+
+
+def compact(run_dir: str) -> list[tuple[str, int, int]]:
+  """Rewrites every log of ``run_dir`` with the same messages and metadata in full-size chunks (training
+  closes a chunk every generation, ~650 B a Hopper generation against ~200 B in 64 KB chunks), e.g. before
+  a segment travels back; returns (log, bytes before, bytes after)."""
+  records = resume.load(run_dir, who="compact")
+  sizes = []
+  for rec in records.values():
+    before = os.path.getsize(rec.path)
+    os.replace(_rewrite(rec.path, *_raw(rec.path)), rec.path)
+    sizes.append((rec.path, before, os.path.getsize(rec.path)))
+  return sizes
+
+
 def _continues(full: RunRecord, segment: RunRecord) -> bool:
   """Whether ``segment`` grew from this log's stub; False when ``full`` already holds it (merged before);
   ValueError when it does neither."""
@@ -91,25 +117,15 @@ def merge(segment_dir: str, run_dir: str) -> list[str]:
     start = segment.checkpoints[0]["generation"]
     messages, metadata = _raw(segment.path)
     opened = next(i for i, (topic, _, _) in enumerate(messages) if topic == "/checkpoint")
-    tmp = full.path + ".merge"
-    log = RunLog(tmp)
-    _, run_time, run = next(m for m in messages if m[0] == "/run")
-    log.write("/run", run, log_time=run_time)  # the segment's: it holds the limits the run now runs to
-    for topic, log_time, data in full.messages:
-      if topic in KEPT_ON_RESUME and topic != "/run" and data.get("generation", 0) <= start:
-        log.write(topic, data, log_time=log_time)
-    for topic, log_time, data in messages[opened + 1 :]:
-      log.write(topic, data, log_time=log_time)
-    for name, values in metadata:
-      log.metadata(name, values)
-    log.close()
-    written.append(tmp)
+    run = next(m for m in messages if m[0] == "/run")  # the segment's: it holds the limits the run now runs to
+    before = [m for m in full.messages if m[0] in KEPT_ON_RESUME and m[0] != "/run" and m[2].get("generation", 0) <= start]
+    written.append(_rewrite(full.path, [run, *before, *messages[opened + 1 :]], metadata))
   for tmp in written:
-    os.replace(tmp, tmp.removesuffix(".merge"))
+    os.replace(tmp, tmp.removesuffix(".tmp"))
   summary = Path(segment_dir) / SUMMARY
   if summary.exists():
     shutil.copy2(summary, Path(run_dir) / (SUMMARY + ".tmp"))
     os.replace(Path(run_dir) / (SUMMARY + ".tmp"), Path(run_dir) / SUMMARY)
   elif written:
     (Path(run_dir) / SUMMARY).unlink(missing_ok=True)  # extended there and not finished yet
-  return [w.removesuffix(".merge") for w in written]
+  return [w.removesuffix(".tmp") for w in written]
