@@ -194,6 +194,25 @@ def test_report(runs, capsys):
   assert report.main([str(runs / "nowhere")]) == 2
 
 
+def test_report_best_replays_each_conditions_best_policy(runs, tmp_path):
+  """--best: per condition, the replication with the highest best post-evaluation fitness is replayed; on the
+  CPU its replayed fitness is the logged one, and the row holds replay's matrix and separation."""
+  assert report.main([str(runs), "--out", str(tmp_path), "--best"]) == 0
+  text = (tmp_path / "report.md").read_text()
+  for strategy in ("paired", "per_behaviour"):
+    recs = [read(str(p)) for p in sorted((runs / strategy).glob("seed_*.mcap"))]
+    best = max(recs, key=lambda r: r.best_post_fitness)
+    res = json.loads((tmp_path / f"best_hopper_standard_{strategy}" / "replay.json").read_text())
+    assert res["run"] == best.path
+    m = res["behaviour_matrix"]
+    row = (
+      f"| hopper | standard | {strategy} | {best.path} | {best.best_post_fitness:.2f} | {best.best_post_fitness:.2f} | "
+      f"{m[0][0]:.1f}, {m[0][1]:.1f} | {m[1][0]:.1f}, {m[1][1]:.1f} | {res['differentiation']:.1f} | {res['separation_activation']:.3f} |"
+    )
+    assert row in text
+    assert (tmp_path / f"best_hopper_standard_{strategy}" / "behaviour_2.png").stat().st_size > 1000
+
+
 def test_report_compares_the_returns_by_behaviour():
   """Hand-computed: behaviour 1 of A (10, 20, 30) beats all of B's (1, 2, 3): U 9 of 9, r +1, exact p 0.1;
   a replication with no behaviour-2 episode in the window (NaN) is left out of behaviour 2 (B: 4, 6)."""

@@ -7,7 +7,10 @@ numbers where the condition matches, Mann–Whitney U, p and rank-biserial effec
 of the same env; the same for the training return per commanded behaviour over each replication's last
 ``--window`` generations: which behaviour a condition learns or misses), ``curves.png`` (best
 post-evaluation fitness over steps, mean ± sd band per condition, up to the steps all its replications
-reached) and ``boxplot.png``.
+reached) and ``boxplot.png``. ``--best``: each condition's best replication (highest best post-evaluation
+fitness) re-simulated on the CPU by warpevo-replay into ``best_<env>_<network>_<strategy>/`` (filmstrips per
+behaviour, modularity heat-map, replay.json) and tabled: its behaviour-differentiation matrix, unit
+separation and the replayed against the logged fitness.
 """
 
 from __future__ import annotations
@@ -122,7 +125,34 @@ def behaviour_tables(groups: dict, pairs: list[tuple], window: int) -> list[str]
   return lines
 
 
-def markdown(groups: dict, figs: list[str], window: int) -> str:
+def best_policies(groups: dict, out: Path, episodes: int = 8) -> list[str]:
+  """Each condition's best replication replayed (see the module docstring); the report's lines for them."""
+  from warpevo.tools import replay
+
+  lines = [
+    "",
+    f"Best policy per condition, re-simulated on the CPU (warpevo-replay, {episodes} episodes per behaviour): reward of each behaviour when commanded 1 or 2.",
+    "",
+  ]
+  lines += [
+    "| env | network | strategy | log | best post-evaluation: logged | replayed | commanded 1: reward 1, 2 | commanded 2: reward 1, 2 | differentiation | unit separation | figures |",
+    "|---|---|---|---|---|---|---|---|---|---|---|",
+  ]
+  for key, recs in groups.items():
+    best = max(recs, key=lambda r: r.best_post_fitness)
+    name = "best_" + "_".join(key)
+    res = replay.replay(best.path, str(out / name), "cpu", episodes, True)
+    m = res["behaviour_matrix"]
+    sep = f"{res['separation_activation']:.3f}" + ("" if res["separation_gate"] is None else f" (gates {res['separation_gate']:.3f})")
+    figs = ", ".join(f"[{f.removesuffix('.png')}]({name}/{f})" for f in ("behaviour_1.png", "behaviour_2.png", "modularity.png"))
+    lines.append(
+      f"| {key[0]} | {key[1]} | {key[2]} | {best.path} | {res['logged_best_post_fitness']:.2f} | {res['post_evaluation_fitness']:.2f} | "
+      f"{m[0][0]:.1f}, {m[0][1]:.1f} | {m[1][0]:.1f}, {m[1][1]:.1f} | {res['differentiation']:.1f} | {sep} | {figs} |"
+    )
+  return lines
+
+
+def markdown(groups: dict, figs: list[str], window: int, best: list[str] | None = None) -> str:
   lines = ["# warpevo report", "", "Best post-evaluation fitness per replication, grouped by condition. Population sd (ddof 0), as the study reported.", ""]
   lines += ["| env | network | strategy | n | mean | sd | median | min | max | paper (n, mean, sd) |", "|---|---|---|---|---|---|---|---|---|---|"]
   for key, recs in groups.items():
@@ -139,6 +169,7 @@ def markdown(groups: dict, figs: list[str], window: int) -> str:
       c = compare([r.best_post_fitness for r in groups[a]], [r.best_post_fitness for r in groups[b]])
       lines.append(f"| {' / '.join(a)} | {' / '.join(b)} | {c.u:.1f} | {c.p:.4g} | {c.effect:+.3f} |")
   lines += behaviour_tables(groups, pairs, window)
+  lines += best or []
   incomplete = [r.path for recs in groups.values() for r in recs if not r.complete]
   if incomplete:
     lines += ["", f"Incomplete runs (last recorded best post-evaluation used): {', '.join(incomplete)}"]
@@ -156,6 +187,7 @@ def main(argv: list[str] | None = None) -> int:
   p.add_argument("dirs", nargs="+", help="run dirs, multirun dirs or MCAP files")
   p.add_argument("--out", help="output directory (default: DIR/report of the first DIR)")
   p.add_argument("--window", type=int, default=150, help="generations over which the returns by behaviour are taken (default 150, as warpevo-inspect)")
+  p.add_argument("--best", action="store_true", help="also replay each condition's best policy (CPU; ~1 min per 500-step Hopper policy)")
   a = p.parse_args(argv)
   if a.window < 1:
     print(f"warpevo-report: error: --window={a.window} must be >= 1", file=sys.stderr)
@@ -170,7 +202,7 @@ def main(argv: list[str] | None = None) -> int:
     return 2
   out = Path(a.out or (Path(a.dirs[0]) if Path(a.dirs[0]).is_dir() else Path(a.dirs[0]).parent) / "report")
   out.mkdir(parents=True, exist_ok=True)
-  text = markdown(groups, figures(groups, out), a.window)
+  text = markdown(groups, figures(groups, out), a.window, best_policies(groups, out) if a.best else None)
   (out / "report.md").write_text(text)
   print(text)
   print(f"written: {out / 'report.md'}")
