@@ -8,7 +8,6 @@ import shutil
 import pytest
 
 from warpevo import carry, resume
-from warpevo.carry import _raw
 from warpevo.log.reader import read
 from warpevo.tools import carry as carry_tool
 from warpevo.train import run
@@ -28,7 +27,7 @@ def _no_clocks(x):
 
 def _content(run_dir):
   """Per seed: every message's topic and clock-free data in file order, and the summary's replications."""
-  logs = {s: [(t, _no_clocks(d)) for t, _, d in _raw(str(run_dir / f"seed_{s}.mcap"))[0]] for s in SEEDS}
+  logs = {s: [(t, _no_clocks(d)) for t, _, d in read(str(run_dir / f"seed_{s}.mcap")).messages] for s in SEEDS}
   summary = run_dir / "summary.json"
   return logs, _no_clocks(json.loads(summary.read_text())["replications"]) if summary.exists() else None
 
@@ -134,10 +133,15 @@ def test_compact_keeps_every_message_in_fewer_bytes(finished, tmp_path):
   d = tmp_path / "run"
   shutil.copytree(finished, d)
   _resume(d, "max_generations=12")  # eight generations more, each closing its own chunk
-  before = {s: _raw(str(d / f"seed_{s}.mcap")) for s in SEEDS}
+
+  def content(s):
+    path = str(d / f"seed_{s}.mcap")
+    return read(path).messages, carry.metadata(path)
+
+  before = {s: content(s) for s in SEEDS}
   sizes = {s: (d / f"seed_{s}.mcap").stat().st_size for s in SEEDS}
   assert carry_tool.main(["compact", str(d)]) == 0
   for s in SEEDS:
-    assert _raw(str(d / f"seed_{s}.mcap")) == before[s]  # messages with their log times, and metadata
+    assert content(s) == before[s]  # messages with their log times, and metadata
     assert (d / f"seed_{s}.mcap").stat().st_size < sizes[s]
     assert read(str(d / f"seed_{s}.mcap")).complete

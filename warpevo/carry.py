@@ -14,7 +14,6 @@ full-size chunks: a segment's generations come back in a third of the bytes.
 from __future__ import annotations
 
 import contextlib
-import json
 import os
 import shutil
 import struct
@@ -25,7 +24,7 @@ from mcap.reader import NonSeekingReader
 
 from . import resume
 from .log.reader import RunRecord
-from .log.writer import KEPT_ON_RESUME, RunLog
+from .log.writer import RunLog, kept_on_resume
 
 SUMMARY = "summary.json"
 
@@ -52,18 +51,14 @@ def stub(run_dir: str, out_dir: str) -> list[str]:
   return written
 
 
-def _raw(path: str) -> tuple[list[tuple[str, int, dict]], list[tuple[str, dict]]]:
-  """Every message of a log (all channels, file order) and its metadata records — of a log cut short (a
-  killed call), those before the cut, as the reader and a resume take them."""
-  messages: list[tuple[str, int, dict]] = []
-  metadata: list[tuple[str, dict]] = []
-  with contextlib.suppress(EndOfFile, struct.error), open(path, "rb") as f:
-    for _, c, m in NonSeekingReader(f).iter_messages(log_time_order=False):
-      messages.append((c.topic, m.log_time, json.loads(m.data)))
+def metadata(path: str) -> list[tuple[str, dict]]:
+  """A log's metadata records (versions, resume points), which the reader leaves out — of a log cut short
+  (a killed call), those before the cut, as the reader takes its messages."""
+  records: list[tuple[str, dict]] = []
   with contextlib.suppress(EndOfFile, struct.error), open(path, "rb") as f:
     for md in NonSeekingReader(f).iter_metadata():
-      metadata.append((md.name, dict(md.metadata)))
-  return messages, metadata
+      records.append((md.name, dict(md.metadata)))
+  return records
 
 
 def _rewrite(path: str, messages: list[tuple[str, int, dict]], metadata: list[tuple[str, dict]]) -> str:
@@ -86,7 +81,7 @@ def compact(run_dir: str) -> list[tuple[str, int, int]]:
   sizes = []
   for rec in records.values():
     before = os.path.getsize(rec.path)
-    os.replace(_rewrite(rec.path, *_raw(rec.path)), rec.path)
+    os.replace(_rewrite(rec.path, rec.messages, metadata(rec.path)), rec.path)
     sizes.append((rec.path, before, os.path.getsize(rec.path)))
   return sizes
 
@@ -114,12 +109,11 @@ def merge(segment_dir: str, run_dir: str) -> list[str]:
   todo = [(fulls[seed], segments[seed]) for seed in sorted(segments) if _continues(fulls[seed], segments[seed])]
   written = []
   for full, segment in todo:
-    start = segment.checkpoints[0]["generation"]
-    messages, metadata = _raw(segment.path)
+    messages = segment.messages
     opened = next(i for i, (topic, _, _) in enumerate(messages) if topic == "/checkpoint")
     run = next(m for m in messages if m[0] == "/run")  # the segment's: it holds the limits the run now runs to
-    before = [m for m in full.messages if m[0] in KEPT_ON_RESUME and m[0] != "/run" and m[2].get("generation", 0) <= start]
-    written.append(_rewrite(full.path, [run, *before, *messages[opened + 1 :]], metadata))
+    before = [m for m in kept_on_resume(full.messages, segment.checkpoints[0]["generation"]) if m[0] != "/run"]
+    written.append(_rewrite(full.path, [run, *before, *messages[opened + 1 :]], metadata(segment.path)))
   for tmp in written:
     os.replace(tmp, tmp.removesuffix(".tmp"))
   summary = Path(segment_dir) / SUMMARY

@@ -27,7 +27,7 @@ class RunRecord:
   counts: dict[str, int] = dataclasses.field(default_factory=dict)
   schemas: dict[str, str] = dataclasses.field(default_factory=dict)
   truncated: str | None = None  # why reading stopped early, if it did
-  messages: list[tuple[str, int, dict]] = dataclasses.field(default_factory=list)  # (topic, log time, data), file order
+  messages: list[tuple[str, int, dict]] = dataclasses.field(default_factory=list)  # (topic, log time, data) of every channel warpevo writes, file order
 
   @property
   def complete(self) -> bool:
@@ -72,13 +72,13 @@ def read(path: str) -> RunRecord:
         rec.counts[topic] = rec.counts.get(topic, 0) + 1
         if schema is not None:
           rec.schemas[topic] = schema.name
-        if topic not in schemas.CHANNELS:
+        if topic not in schemas.CHANNELS and topic != schemas.FOXGLOVE_TOPIC:
           continue
         data = json.loads(message.data)
         rec.messages.append((topic, message.log_time, data))
         if topic in _SLOTS:
           setattr(rec, _SLOTS[topic], data)
-        else:
+        elif topic in _LISTS:
           getattr(rec, _LISTS[topic]).append(data)
     except InvalidMagic:
       rec.truncated = "not an MCAP file: bad magic bytes"

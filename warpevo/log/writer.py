@@ -61,15 +61,21 @@ class RunLog:
 KEPT_ON_RESUME = ("/run", "/generation", "/checkpoint")
 
 
+def kept_on_resume(messages: list[tuple[str, int, dict]], generation: int) -> list[tuple[str, int, dict]]:
+  """What a log continued from the end of ``generation`` keeps of ``messages``: its /run message and the
+  /generation and /checkpoint messages up to that generation (the best policy's episodes and the summary
+  are written again at the end)."""
+  return [m for m in messages if m[0] in KEPT_ON_RESUME and m[2].get("generation", 0) <= generation]
+
+
 def continue_log(path: str, messages: list[tuple[str, int, dict]], generation: int) -> RunLog:
   """A log that continues ``path`` from the end of ``generation``: its /run message and the /generation and
   /checkpoint messages up to that generation are copied (log times kept) into a new file that then replaces
   the old one, so no generation is logged twice. Until the replacement the old file stays as it was."""
   tmp = path + ".resume"
   log = RunLog(tmp)
-  for topic, log_time, data in messages:
-    if topic in KEPT_ON_RESUME and data.get("generation", 0) <= generation:
-      log.write(topic, data, log_time=log_time)
+  for topic, log_time, data in kept_on_resume(messages, generation):
+    log.write(topic, data, log_time=log_time)
   log.flush()
   os.replace(tmp, path)
   log.path = path
