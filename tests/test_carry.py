@@ -7,7 +7,7 @@ import shutil
 
 import pytest
 
-from warpevo import carry, resume
+from warpevo import carry, resume, state
 from warpevo.log.reader import read
 from warpevo.tools import carry as carry_tool
 from warpevo.train import run
@@ -145,3 +145,74 @@ def test_compact_keeps_every_message_in_fewer_bytes(finished, tmp_path):
     assert content(s) == before[s]  # messages with their log times, and metadata
     assert (d / f"seed_{s}.mcap").stat().st_size < sizes[s]
     assert read(str(d / f"seed_{s}.mcap")).complete
+
+
+def _tabled(g):
+  """A /generation message's fields that a history table keeps (warpevo.state.HISTORY), rounded as it rounds them,
+  less its clock (wall.total)."""
+  return [state._cell(g[k], k in state.EXACT) for k in state.SCALARS] + [state._cell(x) for x in g["returns_by_behaviour"]]
+
+
+def test_a_saved_state_restores_the_run_and_continues_as_its_run_dir(finished, tmp_path):
+  """save/restore (warpevo.state): the restored logs hold the run's config, its generations' tabled fields and
+  its last checkpoint; continued through the state's stub and saved, then restored and resumed, the run ends
+  where resuming the run dir itself does."""
+  st, direct = tmp_path / "state", tmp_path / "direct"
+  assert carry_tool.main(["save", str(finished), str(st)]) == 0
+  assert [p.name for p in (st / "history").iterdir()] == ["0001.csv"]
+  assert state.save(str(finished), str(st)) is None  # held already: nothing written
+  assert [p.name for p in (st / "history").iterdir()] == ["0001.csv"]
+  for s in SEEDS:
+    assert read(str(st / "stub" / f"seed_{s}.mcap")).checkpoints == [read(str(finished / f"seed_{s}.mcap")).checkpoints[-1]]
+
+  segment = tmp_path / "segment"
+  shutil.copytree(st / "stub", segment)  # what a session carries to the device
+  _resume(segment, "max_generations=7")
+  assert state.save(str(segment), str(st)) == str(st / "history" / "0002.csv")
+  rows = (st / "history" / "0002.csv").read_text().splitlines()
+  assert rows[0].split(",") == list(state.HISTORY) and [r.split(",")[:2] for r in rows[1:]] == [[str(s), str(g)] for s in SEEDS for g in (5, 6, 7)]
+
+  shutil.copytree(finished, direct)
+  _resume(direct, "max_generations=7")
+  restored = tmp_path / "restored"
+  assert carry_tool.main(["restore", str(st), str(restored)]) == 0
+  for s in SEEDS:
+    want, got = read(str(direct / f"seed_{s}.mcap")), read(str(restored / f"seed_{s}.mcap"))
+    assert got.run == want.run and _no_clocks(got.checkpoints) == _no_clocks([want.checkpoints[-1]])
+    assert [_tabled(g) for g in got.generations] == [_tabled(g) for g in want.generations]
+    trained = read(str(finished / f"seed_{s}.mcap")).generations + read(str(segment / f"seed_{s}.mcap")).generations
+    assert [state._cell(g["wall"]["total"]) for g in got.generations] == [state._cell(g["wall"]["total"]) for g in trained]
+    assert got.best_post_fitness == want.best_post_fitness and got.returns_by_behaviour(3) == pytest.approx(want.returns_by_behaviour(3), rel=1e-5)
+    assert dict(carry.metadata(got.path))["warpevo.restored"]["fields"] == ",".join(state.HISTORY)
+  assert (restored / "summary.json").read_text() == (segment / "summary.json").read_text()
+
+  _resume(direct, "max_generations=9")
+  _resume(restored, "max_generations=9")
+  for s in SEEDS:
+    want, got = read(str(direct / f"seed_{s}.mcap")), read(str(restored / f"seed_{s}.mcap"))
+    assert _no_clocks(got.checkpoints[-1]) == _no_clocks(want.checkpoints[-1]) and got.summary["generations"] == 9
+
+
+def test_save_refuses_what_does_not_continue_and_restore_a_gap(finished, tmp_path):
+  st, other, restored = tmp_path / "state", tmp_path / "other", tmp_path / "restored"
+  shutil.copytree(finished, other)
+  _resume(other, "max_generations=6")  # continued from the run dir, not from the state's stub
+  stub = tmp_path / "stub"
+  carry.stub(str(other), str(stub))
+  _resume(stub, "max_generations=8")
+  with pytest.raises(ValueError, match=r"save: .* holds no stub, and .* did not train from scratch \(seeds \[1, 2\]\): save its run dir's first segment first"):
+    state.save(str(stub), str(st))
+  assert not st.exists()
+  state.save(str(finished), str(st))
+  before = {p.relative_to(st): p.read_bytes() for p in st.rglob("*") if p.is_file()}
+  with pytest.raises(
+    ValueError,
+    match=r"save: .*seed_1.mcap does not continue .*stub/seed_1.mcap: its first checkpoint \(generation 6\) is not that log's last \(generation 4\); save only what a stub of this state trained",
+  ):
+    state.save(str(stub), str(st))
+  assert {p.relative_to(st): p.read_bytes() for p in st.rglob("*") if p.is_file()} == before
+  (st / "history" / "0001.csv").rename(st / "history" / "0007.csv.bak")
+  with pytest.raises(ValueError, match=r"history of seed 1 is not generations 1–4 \(its stub's checkpoint\) but 0 rows"):
+    state.restore(str(st), str(restored))
+  assert not restored.exists()
+

@@ -64,4 +64,10 @@ CASES: list[tuple[str, list[str], str]] = [
     ["merge", "{dir}/corrupt", "{dir}/finished"],
     "merge='{dir}/corrupt': seed_1.mcap is not a readable warpevo log (not an MCAP file: bad magic bytes)",
   ),
+  ("warpevo-carry", ["save", "{dir}/empty", "{dir}/state"], "save='{dir}/empty': no seed_*.mcap run logs there"),
+  (
+    "warpevo-carry",
+    ["restore", "{dir}/finished", "{dir}/restored"],
+    "restore: '{dir}/finished' holds no saved state (stub/ and history/, as warpevo-carry save writes them)",
+  ),
 ]

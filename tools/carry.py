@@ -10,6 +10,8 @@ per generation): a third of the bytes for the generations, e.g. before a stub di
   warpevo-carry stub runs/h11 .gpu-run/h11            # carry .gpu-run; there: warpevo-train resume=.gpu-run/h11 …
   warpevo-carry compact .gpu-run/h11                   # there, before it comes back
   warpevo-carry merge /path/from/the/device/h11 runs/h11
+  warpevo-carry save runs/seg1/hopper_paired_standard study/hopper_paired_standard
+  warpevo-carry restore study/hopper_paired_standard runs/study/hopper_paired_standard
 """
 
 from __future__ import annotations
@@ -18,20 +20,24 @@ import argparse
 import os
 import sys
 
-from warpevo import carry
+from warpevo import carry, state
+
+COMMANDS = {
+  "stub": ("write RUN_DIR's stub into the new or empty STUB_DIR", ("run_dir", "stub_dir")),
+  "merge": ("merge what STUB_DIR trained into RUN_DIR", ("stub_dir", "run_dir")),
+  "compact": ("rewrite RUN_DIR's logs in full-size chunks", ("run_dir",)),
+  "save": ("add what SEGMENT_DIR trained to STATE_DIR (its stub and a history table)", ("segment_dir", "state_dir")),
+  "restore": ("write the run dir STATE_DIR holds into the new or empty RUN_DIR", ("state_dir", "run_dir")),
+}
 
 
 def main(argv: list[str] | None = None) -> int:
   p = argparse.ArgumentParser(prog="warpevo-carry", description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
   sub = p.add_subparsers(dest="command", required=True)
-  s = sub.add_parser("stub", help="write RUN_DIR's stub into the new or empty STUB_DIR")
-  s.add_argument("run_dir")
-  s.add_argument("stub_dir")
-  m = sub.add_parser("merge", help="merge what STUB_DIR trained into RUN_DIR")
-  m.add_argument("stub_dir")
-  m.add_argument("run_dir")
-  c = sub.add_parser("compact", help="rewrite RUN_DIR's logs in full-size chunks")
-  c.add_argument("run_dir")
+  for name, (what, args) in COMMANDS.items():
+    sp = sub.add_parser(name, help=what)
+    for arg in args:
+      sp.add_argument(arg)
   a = p.parse_args(argv)
   try:
     if a.command == "stub":
@@ -40,6 +46,12 @@ def main(argv: list[str] | None = None) -> int:
     elif a.command == "compact":
       sizes = carry.compact(a.run_dir)
       print(f"compacted {len(sizes)} logs in {a.run_dir}: {sum(b for _, b, _ in sizes) / 1e6:.2f} MB → {sum(x for _, _, x in sizes) / 1e6:.2f} MB")
+    elif a.command == "save":
+      table = state.save(a.segment_dir, a.state_dir)
+      print(f"saved {a.segment_dir} into {a.state_dir}: {table}" if table else f"{a.state_dir} holds {a.segment_dir} already: nothing saved")
+    elif a.command == "restore":
+      paths = state.restore(a.state_dir, a.run_dir)
+      print(f"restored {len(paths)} logs into {a.run_dir}")
     else:
       paths = carry.merge(a.stub_dir, a.run_dir)
       print(f"merged {len(paths)} logs into {a.run_dir}" + ("" if paths else " (nothing new: merged before)"))

@@ -86,7 +86,7 @@ def compact(run_dir: str) -> list[tuple[str, int, int]]:
   return sizes
 
 
-def _continues(full: RunRecord, segment: RunRecord) -> bool:
+def continues(full: RunRecord, segment: RunRecord, who: str = "merge", of: str = "this run dir") -> bool:
   """Whether ``segment`` grew from this log's stub; False when ``full`` already holds it (merged before);
   ValueError when it does neither."""
   first, start = segment.checkpoints[0], segment.checkpoints[0]["generation"]
@@ -95,8 +95,8 @@ def _continues(full: RunRecord, segment: RunRecord) -> bool:
   if full.checkpoints[-1] == segment.checkpoints[-1] and first in full.checkpoints:
     return False
   raise ValueError(
-    f"merge: {segment.path} does not continue {full.path}: its first checkpoint (generation {start}) is not that log's "
-    f"last (generation {full.checkpoints[-1]['generation']}); merge only what a stub of this run dir trained"
+    f"{who}: {segment.path} does not continue {full.path}: its first checkpoint (generation {start}) is not that log's "
+    f"last (generation {full.checkpoints[-1]['generation']}); {who} only what a stub of {of} trained"
   )
 
 
@@ -106,7 +106,7 @@ def merge(segment_dir: str, run_dir: str) -> list[str]:
   segments, fulls = resume.load(segment_dir, who="merge"), resume.load(run_dir, who="merge")
   if set(segments) != set(fulls):
     raise ValueError(f"merge: {segment_dir!r} has logs for seeds {sorted(segments)}, {run_dir!r} for seeds {sorted(fulls)}")
-  todo = [(fulls[seed], segments[seed]) for seed in sorted(segments) if _continues(fulls[seed], segments[seed])]
+  todo = [(fulls[seed], segments[seed]) for seed in sorted(segments) if continues(fulls[seed], segments[seed])]
   written = []
   for full, segment in todo:
     messages = segment.messages

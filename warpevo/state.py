@@ -1,0 +1,144 @@
+"""A long study's state as the repository keeps it: each condition's stub and tables of its generations.
+
+A study that trains over many sessions on machines that keep nothing must keep its state in git, and its logs
+are too big for that: ~250 B a generation and ~70 KB a checkpoint per replication (the four Hopper conditions
+of issue #7, 20 replications each: 40 MB of logs at 10–20% of their budgets). What its results and its
+continuation need is smaller: the stub (each replication's /run message and last checkpoint, ``carry.stub``:
+~65 KB a replication, replaced at each save) and its generations' statistics (``HISTORY``: ~75 B a
+generation in CSV), one table per saved segment, never rewritten. ``save`` adds a trained segment to a state
+dir (``stub/``, ``history/0001.csv``, …); ``restore`` writes a run dir from it whose logs hold the /run
+message, every generation (the tabled fields: the study's statistic in full, the others to six significant
+digits; the rest null or empty) and the last checkpoint: warpevo-report, warpevo-inspect and warpevo-replay
+read it, ``resume=`` continues it, and its logs say they were restored (metadata ``warpevo.restored``).
+"""
+
+from __future__ import annotations
+
+import csv
+import os
+import shutil
+from pathlib import Path
+
+from . import carry, resume
+from .envs import BEHAVIOURS
+from .log.writer import RunLog
+
+SCALARS = ("generation", "steps", "fitness_best", "fitness_mean", "post_fitness", "best_post_fitness", "length_mean", "failed")
+RETURNS = tuple(f"returns_by_behaviour_{b + 1}" for b in range(BEHAVIOURS))
+HISTORY = ("seed", *SCALARS, *RETURNS, "wall_total")
+"""The columns of a history table: a /generation message's fields, flattened (``wall_total``: its wall.total)."""
+INTEGERS = {"seed", "generation", "steps", "failed"}
+EXACT = {"best_post_fitness"}
+"""Tabled in full: the study's statistic (the others to six significant digits)."""
+
+
+def _cell(x, exact: bool = False) -> str:
+  return "" if x is None else str(x) if isinstance(x, int) or exact else format(x, ".6g")
+
+
+def _row(seed: int, g: dict) -> list[str]:
+  values = (seed, *(g[k] for k in SCALARS), *g["returns_by_behaviour"], g["wall"]["total"])
+  return [_cell(x, name in EXACT) for name, x in zip(HISTORY, values, strict=True)]
+
+
+def _generation(row: dict) -> dict:
+  """A /generation message from a history row: the tabled fields, the others null or empty."""
+  val = {k: None if v == "" else int(v) if k in INTEGERS else float(v) for k, v in row.items()}
+  return {
+    **{k: val[k] for k in SCALARS},
+    "fitness_centroid": None,
+    "best_fitness": None,
+    "returns_by_behaviour": [val[k] for k in RETURNS],
+    "term_sums": {},
+    "reasons": {},
+    "wall": {"total": val["wall_total"]},
+  }
+
+
+def _history(state_dir: Path) -> list[Path]:
+  return sorted((state_dir / "history").glob("[0-9][0-9][0-9][0-9].csv"))
+
+
+def save(segment_dir: str, state_dir: str) -> str | None:
+  """Adds what ``segment_dir`` trained to ``state_dir``: its new generations as the next history table and its
+  stub as the state's. The segment continues the state's stub (``carry.stub`` of it, resumed), or, for a
+  state not yet begun, is a run trained from scratch. Returns the table written; None when the state already
+  holds the segment (nothing written). Every log is checked before anything is written."""
+  state = Path(state_dir)
+  segments = resume.load(segment_dir, who="save")
+  stub_dir = state / "stub"
+  if stub_dir.exists():
+    stubs = resume.load(str(stub_dir), who="save")
+    if set(stubs) != set(segments):
+      raise ValueError(f"save: {segment_dir!r} has logs for seeds {sorted(segments)}, the state {state_dir!r} for seeds {sorted(stubs)}")
+    held = {seed: stubs[seed].checkpoints[-1] == segments[seed].checkpoints[-1] for seed in segments}  # saved before
+    news = {seed: not held[seed] and carry.continues(stubs[seed], segments[seed], who="save", of="this state") for seed in segments}
+    if not any(news.values()):
+      return None
+    if not all(news.values()):
+      raise ValueError(f"save: {segment_dir!r} holds the state's last generations for seeds {[s for s, n in news.items() if not n]} only")
+    start = {seed: rec.checkpoints[0]["generation"] for seed, rec in segments.items()}
+  else:
+    begun = [seed for seed, rec in segments.items() if not rec.generations or rec.generations[0]["generation"] != 1]
+    if begun:
+      raise ValueError(
+        f"save: {state_dir!r} holds no stub, and {segment_dir!r} did not train from scratch (seeds {begun}): save its run dir's first segment first"
+      )
+    start = dict.fromkeys(segments, 0)
+  (state / "history").mkdir(parents=True, exist_ok=True)
+  table = state / "history" / f"{len(_history(state)) + 1:04d}.csv"
+  with open(str(table) + ".tmp", "w", newline="") as f:
+    w = csv.writer(f, lineterminator="\n")
+    w.writerow(HISTORY)
+    for seed in sorted(segments):
+      w.writerows(_row(seed, g) for g in segments[seed].generations if g["generation"] > start[seed])
+  fresh, old = state / "stub.tmp", state / "stub.old"
+  shutil.rmtree(fresh, ignore_errors=True)
+  carry.stub(segment_dir, str(fresh))
+  os.replace(str(table) + ".tmp", table)
+  if stub_dir.exists():
+    os.replace(stub_dir, old)
+  os.replace(fresh, stub_dir)
+  shutil.rmtree(old, ignore_errors=True)
+  return str(table)
+
+
+def restore(state_dir: str, run_dir: str) -> list[str]:
+  """Writes the run dir that ``state_dir`` holds into the new or empty ``run_dir``; returns its logs."""
+  state, out = Path(state_dir), Path(run_dir)
+  if not (state / "stub").is_dir():
+    raise ValueError(f"restore: {state_dir!r} holds no saved state (stub/ and history/, as warpevo-carry save writes them)")
+  stubs = resume.load(str(state / "stub"), who="restore")
+  rows: dict[int, list[dict]] = {seed: [] for seed in stubs}
+  for table in _history(state):
+    with open(table, newline="") as f:
+      for row in csv.DictReader(f):
+        rows.setdefault(int(row.pop("seed")), []).append(row)
+  for seed, rec in stubs.items():
+    have, last = [int(r["generation"]) for r in rows[seed]], rec.checkpoints[-1]["generation"]
+    if have != list(range(1, last + 1)):
+      raise ValueError(
+        f"restore: {state_dir!r}'s history of seed {seed} is not generations 1–{last} (its stub's checkpoint) but {len(have)} rows: a table is missing or doubled"
+      )
+  if out.exists() and (not out.is_dir() or any(out.iterdir())):
+    raise ValueError(f"restore: {run_dir!r} exists and is not an empty directory")
+  out.mkdir(parents=True, exist_ok=True)
+  written = []
+  for seed, rec in stubs.items():
+    (run,) = [m for m in rec.messages if m[0] == "/run"]
+    (ck,) = [m for m in rec.messages if m[0] == "/checkpoint"]
+    path = out / Path(rec.path).name
+    log = RunLog(str(path))
+    log.write("/run", run[2], log_time=run[1])
+    for row in rows[seed]:
+      g = _generation(row)
+      log.write("/generation", g, log_time=run[1] + int(g["wall"]["total"] * 1e9))
+    log.write("/checkpoint", ck[2], log_time=ck[1])
+    for name, values in carry.metadata(rec.path):
+      log.metadata(name, values)
+    log.metadata("warpevo.restored", {"from": state_dir, "fields": ",".join(HISTORY)})
+    log.close()
+    written.append(str(path))
+  if (state / "stub" / carry.SUMMARY).exists():
+    shutil.copy2(state / "stub" / carry.SUMMARY, out / carry.SUMMARY)
+  return written
