@@ -216,3 +216,24 @@ def test_save_refuses_what_does_not_continue_and_restore_a_gap(finished, tmp_pat
     state.restore(str(st), str(restored))
   assert not restored.exists()
 
+
+def test_segment_stats_counts_what_a_segment_added(finished, tmp_path, capsys):
+  """tools/segment_stats: a run from scratch counts all it trained; a stub resumed, only what came after the stub."""
+  from warpevo.tools import segment_stats
+
+  stub = tmp_path / "stub"
+  carry.stub(str(finished), str(stub))
+  _resume(stub, "max_generations=7")
+  full = [read(str(finished / f"seed_{s}.mcap")) for s in SEEDS]
+  seg = [read(str(stub / f"seed_{s}.mcap")) for s in SEEDS]
+  a, b = segment_stats.segment(str(finished)), segment_stats.segment(str(stub))
+  assert (a.steps, a.generations, a.replications) == (sum(r.generations[-1]["steps"] for r in full), 8, 2)
+  assert a.seconds == max(r.generations[-1]["wall"]["total"] for r in full)
+  assert b.steps == sum(s.generations[-1]["steps"] - f.checkpoints[-1]["steps"] for f, s in zip(full, seg)) and b.generations == 6
+  assert b.seconds == max(s.generations[-1]["wall"]["total"] - f.checkpoints[-1]["wall_time"] for f, s in zip(full, seg))
+  assert segment_stats.main([str(finished), str(stub)]) == 0
+  out = capsys.readouterr().out.splitlines()
+  assert (
+    out[-1]
+    == f"all 2: {(a.steps + b.steps) / 1e6:.1f}M steps in {max(a.seconds, b.seconds):.1f} s, {(a.steps + b.steps) / max(a.seconds, b.seconds) / 1e3:.1f}k steps/s"
+  )
