@@ -235,6 +235,27 @@ def test_report_compares_the_returns_by_behaviour():
   assert "| hopper / gated / paired | hopper / standard / paired | 2 | — | — | — |" in lines
 
 
+def test_report_at_steps_compares_the_replications_as_they_stood_then(tmp_path):
+  """--steps N: each replication's generations past N steps left out, so its best post-evaluation fitness is the
+  last logged by then (not its checkpoint's or summary's); one that has not got to N is left out and named."""
+  from warpevo.log.reader import RunRecord
+
+  run = {"seed": 1, "config": {"env": {"name": "hopper"}, "network": {"type": "standard"}, "strategy": {"name": "paired"}}}
+
+  def rec(path, points):
+    gens = [{"generation": i + 1, "steps": st, "best_post_fitness": f, "returns_by_behaviour": [f, 1.0]} for i, (st, f) in enumerate(points)]
+    return RunRecord(path=path, run=run, generations=gens, checkpoints=[{"best": {"best_post": {"fitness": 99.0}}}], summary={"best_post_fitness": 99.0})
+
+  a = rec("a", [(100, 5.0), (200, 8.0), (300, 12.0)])
+  assert a.best_post_fitness == 99.0
+  cut = report.at_steps(a, 250)
+  assert cut is not None and [g["steps"] for g in cut.generations] == [100, 200] and cut.best_post_fitness == 8.0
+  assert report.at_steps(a, 301) is None
+  text = report.markdown({report.condition(cut): [cut]}, [], 2, steps=250, short=["b"])
+  assert "| hopper | standard | paired | 1 | 8.00 |" in text
+  assert "As at 250 steps: each replication's generations after its first 250 steps left out." in text and "Not there yet, left out: b" in text
+
+
 def test_report_curves_stop_where_every_replication_has_data():
   """The mean ± sd band of a condition ends at the steps its shortest run reached (a cut run's survivors
   alone would make another mean)."""

@@ -54,6 +54,12 @@ CASES: list[tuple[str, list[str], str]] = [
   ("warpevo-report", ["{dir}/nowhere"], "no such file or directory: '{dir}/nowhere'"),
   ("warpevo-report", ["{dir}/empty"], "no warpevo run logs (seed_*.mcap) with a post-evaluation under '{dir}/empty'"),
   ("warpevo-report", ["{dir}/finished", "--window", "0"], "--window=0 must be >= 1"),
+  ("warpevo-report", ["{dir}/finished", "--steps", "0"], "--steps=0 must be >= 1"),
+  (
+    "warpevo-report",
+    ["{dir}/finished", "--steps", "100", "--best"],
+    "--best replays the latest best policies, --steps compares at an earlier point: use one of them",
+  ),
   ("warpevo-replay", ["{dir}/missing.mcap"], "no such file: '{dir}/missing.mcap'"),
   ("warpevo-replay", ["{dir}/junk.mcap"], "'{dir}/junk.mcap' is not a warpevo run log (not an MCAP file: bad magic bytes)"),
   ("warpevo-carry", ["stub", "{dir}/nowhere", "{dir}/stub"], "stub='{dir}/nowhere': no such directory"),

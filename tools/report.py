@@ -10,12 +10,16 @@ post-evaluation fitness over steps, mean ± sd band per condition, up to the ste
 reached) and ``boxplot.png``. ``--best``: each condition's best replication (highest best post-evaluation
 fitness) re-simulated on the CPU by warpevo-replay into ``best_<env>_<network>_<strategy>/`` (filmstrips per
 behaviour, modularity heat-map, replay.json) and tabled: its behaviour-differentiation matrix, unit
-separation and the replayed against the logged fitness.
+separation and the replayed against the logged fitness. ``--steps N``: every replication as it stood at N steps
+(its generations after them left out, so its best post-evaluation fitness and returns are those logged by
+then; one that has not got there is left out and named) — conditions of a study in progress compared at one
+budget.
 """
 
 from __future__ import annotations
 
 import argparse
+import dataclasses
 import os
 import sys
 import warnings
@@ -44,6 +48,15 @@ def collect(dirs: list[str]) -> dict[tuple, list[RunRecord]]:
       if rec.run is not None and rec.best_post_fitness is not None:
         groups[condition(rec)].append(rec)
   return dict(sorted(groups.items()))
+
+
+def at_steps(rec: RunRecord, steps: int) -> RunRecord | None:
+  """The record as it stood at ``steps``: its generations up to them, no checkpoint, summary or episodes (those
+  hold the latest); None if it has not got there."""
+  if not rec.generations or rec.generations[-1]["steps"] < steps:
+    return None
+  kept = [g for g in rec.generations if g["steps"] <= steps]
+  return dataclasses.replace(rec, generations=kept, checkpoints=[], summary=None, rollouts=[], messages=[])
 
 
 def curve(rec: RunRecord, grid: np.ndarray) -> np.ndarray:
@@ -152,7 +165,7 @@ def best_policies(groups: dict, out: Path, episodes: int = 8) -> list[str]:
   return lines
 
 
-def markdown(groups: dict, figs: list[str], window: int, best: list[str] | None = None) -> str:
+def markdown(groups: dict, figs: list[str], window: int, best: list[str] | None = None, steps: int | None = None, short: list[str] | None = None) -> str:
   lines = ["# warpevo report", "", "Best post-evaluation fitness per replication, grouped by condition. Population sd (ddof 0), as the study reported.", ""]
   lines += ["| env | network | strategy | n | mean | sd | median | min | max | paper (n, mean, sd) |", "|---|---|---|---|---|---|---|---|---|---|"]
   for key, recs in groups.items():
@@ -171,7 +184,11 @@ def markdown(groups: dict, figs: list[str], window: int, best: list[str] | None 
   lines += behaviour_tables(groups, pairs, window)
   lines += best or []
   incomplete = [r.path for recs in groups.values() for r in recs if not r.complete]
-  if incomplete:
+  if steps is not None:
+    lines += ["", f"As at {steps} steps: each replication's generations after its first {steps} steps left out."]
+    if short:
+      lines += [f"Not there yet, left out: {', '.join(short)}"]
+  elif incomplete:
     lines += ["", f"Incomplete runs (last recorded best post-evaluation used): {', '.join(incomplete)}"]
   lines += [
     "",
@@ -188,21 +205,33 @@ def main(argv: list[str] | None = None) -> int:
   p.add_argument("--out", help="output directory (default: DIR/report of the first DIR)")
   p.add_argument("--window", type=int, default=150, help="generations over which the returns by behaviour are taken (default 150, as warpevo-inspect)")
   p.add_argument("--best", action="store_true", help="also replay each condition's best policy (CPU; ~1 min per 500-step Hopper policy)")
+  p.add_argument("--steps", type=int, help="compare the replications as they stood at this many steps (runs in progress)")
   a = p.parse_args(argv)
   if a.window < 1:
     print(f"warpevo-report: error: --window={a.window} must be >= 1", file=sys.stderr)
+    return 2
+  if a.steps is not None and a.steps < 1:
+    print(f"warpevo-report: error: --steps={a.steps} must be >= 1", file=sys.stderr)
+    return 2
+  if a.steps is not None and a.best:
+    print("warpevo-report: error: --best replays the latest best policies, --steps compares at an earlier point: use one of them", file=sys.stderr)
     return 2
   missing = [d for d in a.dirs if not os.path.exists(d)]
   if missing:
     print(f"warpevo-report: error: no such file or directory: {missing[0]!r}", file=sys.stderr)
     return 2
-  groups = collect(a.dirs)
+  groups, short = collect(a.dirs), []
+  if a.steps is not None:
+    cut = {key: [(r, at_steps(r, a.steps)) for r in recs] for key, recs in groups.items()}
+    short = [r.path for pairs in cut.values() for r, c in pairs if c is None]
+    kept = {key: [c for _, c in pairs if c is not None and c.best_post_fitness is not None] for key, pairs in cut.items()}
+    groups = {key: recs for key, recs in kept.items() if recs}
   if not groups:
     print(f"warpevo-report: error: no warpevo run logs (seed_*.mcap) with a post-evaluation under {', '.join(map(repr, a.dirs))}", file=sys.stderr)
     return 2
   out = Path(a.out or (Path(a.dirs[0]) if Path(a.dirs[0]).is_dir() else Path(a.dirs[0]).parent) / "report")
   out.mkdir(parents=True, exist_ok=True)
-  text = markdown(groups, figures(groups, out), a.window, best_policies(groups, out) if a.best else None)
+  text = markdown(groups, figures(groups, out), a.window, best_policies(groups, out) if a.best else None, a.steps, short)
   (out / "report.md").write_text(text)
   print(text)
   print(f"written: {out / 'report.md'}")
