@@ -76,10 +76,10 @@ def save(segment_dir: str, state_dir: str) -> str | None:
     if not any(news.values()):
       return None
     if not all(news.values()):
-      raise ValueError(f"save: {segment_dir!r} holds the state's last generations for seeds {[s for s, n in news.items() if not n]} only")
+      raise ValueError(f"save: {segment_dir!r} holds the state's last generations for seeds {sorted(s for s, n in news.items() if not n)} only")
     start = {seed: rec.checkpoints[0]["generation"] for seed, rec in segments.items()}
   else:
-    begun = [seed for seed, rec in segments.items() if not rec.generations or rec.generations[0]["generation"] != 1]
+    begun = sorted(seed for seed, rec in segments.items() if not rec.generations or rec.generations[0]["generation"] != 1)
     if begun:
       raise ValueError(
         f"save: {state_dir!r} holds no stub, and {segment_dir!r} did not train from scratch (seeds {begun}): save its run dir's first segment first"
