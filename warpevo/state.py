@@ -63,7 +63,9 @@ def save(segment_dir: str, state_dir: str) -> str | None:
   """Adds what ``segment_dir`` trained to ``state_dir``: its new generations as the next history table and its
   stub as the state's. The segment continues the state's stub (``carry.stub`` of it, resumed), or, for a
   state not yet begun, is a run trained from scratch. Returns the table written; None when the state already
-  holds the segment (nothing written). Every log is checked before anything is written."""
+  holds the segment (nothing written). Every log is checked before anything is written; the table and the
+  stub then land by two renames (a crash between them leaves a table without its stub, which restore refuses:
+  undo it from git)."""
   state = Path(state_dir)
   segments = resume.load(segment_dir, who="save")
   stub_dir = state / "stub"
