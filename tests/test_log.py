@@ -229,6 +229,14 @@ def test_report_compares_the_returns_by_behaviour():
   assert "| hopper / gated / paired | hopper / standard / paired | 1 | 9.0 | 0.1 | +1.000 |" in lines
   c = sps.mannwhitneyu([5.0, 7.0, 9.0], [4.0, 6.0], alternative="two-sided")
   assert f"| hopper / gated / paired | hopper / standard / paired | 2 | {c.statistic:.1f} | {c.pvalue:.4g} | {2 * c.statistic / 6 - 1:+.3f} |" in lines
+  # --below 15: behaviour 1, 1 of A's 3 (10) against all 3 of B's: Fisher's exact p 0.4 (hypergeometric, by hand)
+  lines = report.behaviour_tables(groups, [(a, b)], 2, below=15)
+  assert "| hopper | gated | paired | 3 | 20.0 (10.0–30.0), 1 of 3 | 7.0 (5.0–9.0), 3 of 3 |" in lines
+  assert "| hopper | standard | paired | 3 | 2.0 (1.0–3.0), 3 of 3 | 5.0 (4.0–6.0), 2 of 2 |" in lines
+  assert "| hopper / gated / paired | hopper / standard / paired | 1 | 9.0 | 0.1 | +1.000 | 0.4 |" in lines
+  assert any(
+    line.endswith(" | 1 |") and line.startswith("| hopper / gated / paired | hopper / standard / paired | 2 |") for line in lines
+  )  # all below in both: p 1
   groups[b] = [rec(1, float("nan"))]  # no replication of B ran behaviour 2 in the window: no median, no test
   lines = report.behaviour_tables(groups, [(a, b)], 2)
   assert "| hopper | standard | paired | 1 | 1.0 (1.0–1.0) | — |" in lines
@@ -254,6 +262,19 @@ def test_report_at_steps_compares_the_replications_as_they_stood_then(tmp_path):
   text = report.markdown({report.condition(cut): [cut]}, [], 2, steps=250, short=["b"])
   assert "| hopper | standard | paired | 1 | 8.00 |" in text
   assert "As at 250 steps: each replication's generations after its first 250 steps left out." in text and "Not there yet, left out: b" in text
+
+
+def test_report_counts_the_incomplete_runs_per_run_dir():
+  from warpevo.log.reader import RunRecord
+
+  def rec(path, done):
+    return RunRecord(path=path, summary={"best_post_fitness": 1.0} if done else None)
+
+  groups = {
+    ("hopper", "standard", "paired"): [rec("a/seed_1.mcap", False), rec("a/seed_2.mcap", False)],
+    ("hopper", "gated", "paired"): [rec("b/seed_1.mcap", True), rec("b/seed_3.mcap", False)],
+  }
+  assert report.incomplete(groups) == "a: all of 2; b: 1 of 2 (seed_3)"
 
 
 def test_report_curves_stop_where_every_replication_has_data():

@@ -10,7 +10,9 @@ post-evaluation fitness over steps, mean ± sd band per condition, up to the ste
 reached) and ``boxplot.png``. ``--best``: each condition's best replication (highest best post-evaluation
 fitness) re-simulated on the CPU by warpevo-replay into ``best_<env>_<network>_<strategy>/`` (filmstrips per
 behaviour, modularity heat-map, replay.json) and tabled: its behaviour-differentiation matrix, unit
-separation and the replayed against the logged fitness. ``--steps N``: every replication as it stood at N steps
+separation and the replayed against the logged fitness. ``--below X``: per behaviour, how many replications'
+returns stay below X (a local optimum such as the Hopper's fall, ~63) and Fisher's exact p between
+conditions. ``--steps N``: every replication as it stood at N steps
 (its generations after them left out, so its best post-evaluation fitness and returns are those logged by
 then; one that has not got there is left out and named) — conditions of a study in progress compared at one
 budget.
@@ -30,7 +32,7 @@ import numpy as np
 
 from warpevo.envs import BEHAVIOURS
 from warpevo.log.reader import RunRecord, read
-from warpevo.stats import PAPER, Summary, compare
+from warpevo.stats import PAPER, Summary, compare, fisher
 
 
 def condition(rec: RunRecord) -> tuple[str, str, str]:
@@ -113,12 +115,14 @@ def figures(groups: dict, out: Path) -> list[str]:
   return names
 
 
-def behaviour_tables(groups: dict, pairs: list[tuple], window: int) -> list[str]:
+def behaviour_tables(groups: dict, pairs: list[tuple], window: int, below: float | None = None) -> list[str]:
   """Which behaviours each condition learned: the training episodes' mean return per commanded behaviour
   over each replication's last `window` generations (inspect's ``return bN``), and U tests between
-  conditions per behaviour (a replication with no episode of a behaviour in the window is left out)."""
+  conditions per behaviour (a replication with no episode of a behaviour in the window is left out). With
+  ``below``: per behaviour, how many replications stay under that return (a local optimum, e.g. the Hopper's
+  fall at ~63) and Fisher's exact p between conditions."""
   by = {key: np.array([r.returns_by_behaviour(window) for r in recs], float) for key, recs in groups.items()}
-  heads = " | ".join(f"behaviour {b + 1}: median (min–max)" for b in range(BEHAVIOURS))
+  heads = " | ".join(f"behaviour {b + 1}: median (min–max)" + ("" if below is None else f", below {below:g}") for b in range(BEHAVIOURS))
   lines = ["", f"Training return by commanded behaviour: each replication's mean over its last {window} generations.", ""]
   lines += [f"| env | network | strategy | n | {heads} |", "|---|---|---|---|" + "---|" * BEHAVIOURS]
   ran = {key: [col[np.isfinite(col)] for col in r.T] for key, r in by.items()}  # per behaviour, the replications that ran it
@@ -126,14 +130,18 @@ def behaviour_tables(groups: dict, pairs: list[tuple], window: int) -> list[str]
     cells = []
     for col in cols:
       s = Summary.of(col) if col.size else None
-      cells.append("—" if s is None else f"{s.median:.1f} ({s.minimum:.1f}–{s.maximum:.1f})")
+      cell = "—" if s is None else f"{s.median:.1f} ({s.minimum:.1f}–{s.maximum:.1f})"
+      cells.append(cell + ("" if below is None else f", {int((col < below).sum())} of {col.size}"))
     lines.append(f"| {key[0]} | {key[1]} | {key[2]} | {len(by[key])} | {' | '.join(cells)} |")
   if pairs:
-    lines += ["", "| first | second | behaviour | U | p | effect r |", "|---|---|---|---|---|---|"]
+    extra = "" if below is None else f" below {below:g}: Fisher p |"
+    lines += ["", f"| first | second | behaviour | U | p | effect r |{extra}", "|---|---|---|---|---|---|" + ("" if below is None else "---|")]
     for a, b in pairs:
       for k, (x, y) in enumerate(zip(ran[a], ran[b])):
         c = compare(x, y) if x.size and y.size else None
         stats = "— | — | —" if c is None else f"{c.u:.1f} | {c.p:.4g} | {c.effect:+.3f}"
+        if below is not None:
+          stats += " | —" if c is None else f" | {fisher(int((x < below).sum()), x.size, int((y < below).sum()), y.size):.4g}"
         lines.append(f"| {' / '.join(a)} | {' / '.join(b)} | {k + 1} | {stats} |")
   return lines
 
@@ -165,7 +173,29 @@ def best_policies(groups: dict, out: Path, episodes: int = 8) -> list[str]:
   return lines
 
 
-def markdown(groups: dict, figs: list[str], window: int, best: list[str] | None = None, steps: int | None = None, short: list[str] | None = None) -> str:
+def incomplete(groups: dict) -> str:
+  """The unfinished replications, counted per run dir ("DIR: 3 of 20 (seed_1, seed_4, seed_9)"; "all" when none finished)."""
+  dirs: dict[str, list[RunRecord]] = defaultdict(list)
+  for recs in groups.values():
+    for r in recs:
+      dirs[os.path.dirname(r.path)].append(r)
+  parts = []
+  for d, recs in dirs.items():
+    cut = [Path(r.path).stem for r in recs if not r.complete]
+    if cut:
+      parts.append(f"{d}: {'all' if len(cut) == len(recs) else len(cut)} of {len(recs)}" + ("" if len(cut) == len(recs) else f" ({', '.join(cut)})"))
+  return "; ".join(parts)
+
+
+def markdown(
+  groups: dict,
+  figs: list[str],
+  window: int,
+  best: list[str] | None = None,
+  steps: int | None = None,
+  short: list[str] | None = None,
+  below: float | None = None,
+) -> str:
   lines = ["# warpevo report", "", "Best post-evaluation fitness per replication, grouped by condition. Population sd (ddof 0), as the study reported.", ""]
   lines += ["| env | network | strategy | n | mean | sd | median | min | max | paper (n, mean, sd) |", "|---|---|---|---|---|---|---|---|---|---|"]
   for key, recs in groups.items():
@@ -181,15 +211,14 @@ def markdown(groups: dict, figs: list[str], window: int, best: list[str] | None 
     for a, b in pairs:
       c = compare([r.best_post_fitness for r in groups[a]], [r.best_post_fitness for r in groups[b]])
       lines.append(f"| {' / '.join(a)} | {' / '.join(b)} | {c.u:.1f} | {c.p:.4g} | {c.effect:+.3f} |")
-  lines += behaviour_tables(groups, pairs, window)
+  lines += behaviour_tables(groups, pairs, window, below)
   lines += best or []
-  incomplete = [r.path for recs in groups.values() for r in recs if not r.complete]
   if steps is not None:
     lines += ["", f"As at {steps} steps: each replication's generations after its first {steps} steps left out."]
     if short:
       lines += [f"Not there yet, left out: {', '.join(short)}"]
-  elif incomplete:
-    lines += ["", f"Incomplete runs (last recorded best post-evaluation used): {', '.join(incomplete)}"]
+  elif any(not r.complete for recs in groups.values() for r in recs):
+    lines += ["", f"Incomplete runs (last recorded best post-evaluation used): {incomplete(groups)}"]
   lines += [
     "",
     "warpevo's progress rewards use the torso's (x, y): ~10% (Hopper) / ~5% (Ant) larger than the study's for the same motion, and the physics differ (MuJoCo vs pybullet): compare rankings and effect sizes with the paper, not raw fitness.",
@@ -206,6 +235,9 @@ def main(argv: list[str] | None = None) -> int:
   p.add_argument("--window", type=int, default=150, help="generations over which the returns by behaviour are taken (default 150, as warpevo-inspect)")
   p.add_argument("--best", action="store_true", help="also replay each condition's best policy (CPU; ~1 min per 500-step Hopper policy)")
   p.add_argument("--steps", type=int, help="compare the replications as they stood at this many steps (runs in progress)")
+  p.add_argument(
+    "--below", type=float, help="count the replications whose return per behaviour stays below this (e.g. 70: the Hopper's fall), Fisher's exact p"
+  )
   a = p.parse_args(argv)
   if a.window < 1:
     print(f"warpevo-report: error: --window={a.window} must be >= 1", file=sys.stderr)
@@ -231,7 +263,7 @@ def main(argv: list[str] | None = None) -> int:
     return 2
   out = Path(a.out or (Path(a.dirs[0]) if Path(a.dirs[0]).is_dir() else Path(a.dirs[0]).parent) / "report")
   out.mkdir(parents=True, exist_ok=True)
-  text = markdown(groups, figures(groups, out), a.window, best_policies(groups, out) if a.best else None, a.steps, short)
+  text = markdown(groups, figures(groups, out), a.window, best_policies(groups, out) if a.best else None, a.steps, short, a.below)
   (out / "report.md").write_text(text)
   print(text)
   print(f"written: {out / 'report.md'}")

@@ -1,5 +1,6 @@
 """The study's statistics: per-condition mean and population sd of best post-evaluation fitness,
-Mann–Whitney U between conditions with an effect size, and the paper's numbers to compare against."""
+Mann–Whitney U between conditions with an effect size, Fisher's exact test for counts, and the paper's
+numbers to compare against."""
 
 from __future__ import annotations
 
@@ -38,6 +39,11 @@ class Comparison:
   u: float  # Mann–Whitney U of the first group
   p: float  # two-sided p-value
   effect: float  # rank-biserial correlation 2U/(n1·n2) − 1 in [−1, 1]: > 0 when the first group is larger
+
+
+def fisher(k1: int, n1: int, k2: int, n2: int) -> float:
+  """Two-sided p of Fisher's exact test: k1 of n1 against k2 of n2 (e.g. replications stuck below a return)."""
+  return float(stats.fisher_exact([[k1, n1 - k1], [k2, n2 - k2]]).pvalue)
 
 
 def compare(a, b) -> Comparison:
