@@ -29,13 +29,19 @@ from .log.writer import RunLog, kept_on_resume
 SUMMARY = "summary.json"
 
 
+def new_dir(path: str, who: str) -> Path:
+  """``path`` made as a directory to write into: new, or empty; ValueError (naming ``who``) otherwise."""
+  out = Path(path)
+  if out.exists() and (not out.is_dir() or any(out.iterdir())):
+    raise ValueError(f"{who}: {path!r} exists and is not an empty directory")
+  out.mkdir(parents=True, exist_ok=True)
+  return out
+
+
 def stub(run_dir: str, out_dir: str) -> list[str]:
   """Writes the stub of ``run_dir`` into the new or empty ``out_dir``; returns the logs written."""
   records = resume.load(run_dir, who="stub")
-  out = Path(out_dir)
-  if out.exists() and (not out.is_dir() or any(out.iterdir())):
-    raise ValueError(f"stub: {out_dir!r} exists and is not an empty directory")
-  out.mkdir(parents=True, exist_ok=True)
+  out = new_dir(out_dir, "stub")
   written = []
   for rec in records.values():
     last = max(i for i, (topic, _, _) in enumerate(rec.messages) if topic == "/checkpoint")

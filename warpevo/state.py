@@ -107,7 +107,7 @@ def save(segment_dir: str, state_dir: str) -> str | None:
 
 def restore(state_dir: str, run_dir: str) -> list[str]:
   """Writes the run dir that ``state_dir`` holds into the new or empty ``run_dir``; returns its logs."""
-  state, out = Path(state_dir), Path(run_dir)
+  state = Path(state_dir)
   if not (state / "stub").is_dir():
     raise ValueError(f"restore: {state_dir!r} holds no saved state (stub/ and history/, as warpevo-carry save writes them)")
   stubs = resume.load(str(state / "stub"), who="restore")
@@ -122,9 +122,7 @@ def restore(state_dir: str, run_dir: str) -> list[str]:
       raise ValueError(
         f"restore: {state_dir!r}'s history of seed {seed} is not generations 1–{last} (its stub's checkpoint) but {len(have)} rows: a table is missing or doubled"
       )
-  if out.exists() and (not out.is_dir() or any(out.iterdir())):
-    raise ValueError(f"restore: {run_dir!r} exists and is not an empty directory")
-  out.mkdir(parents=True, exist_ok=True)
+  out = carry.new_dir(run_dir, "restore")
   written = []
   for seed, rec in stubs.items():
     (run,) = [m for m in rec.messages if m[0] == "/run"]
