@@ -217,8 +217,8 @@ def markdown(
     lines += ["", f"As at {steps} steps: each replication's generations after its first {steps} steps left out."]
     if short:
       lines += [f"Not there yet, left out: {', '.join(short)}"]
-  elif any(not r.complete for recs in groups.values() for r in recs):
-    lines += ["", f"Incomplete runs (last recorded best post-evaluation used): {incomplete(groups)}"]
+  elif unfinished := incomplete(groups):
+    lines += ["", f"Incomplete runs (last recorded best post-evaluation used): {unfinished}"]
   lines += [
     "",
     "warpevo's progress rewards use the torso's (x, y): ~10% (Hopper) / ~5% (Ant) larger than the study's for the same motion, and the physics differ (MuJoCo vs pybullet): compare rankings and effect sizes with the paper, not raw fitness.",
