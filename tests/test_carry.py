@@ -149,8 +149,8 @@ def test_compact_keeps_every_message_in_fewer_bytes(finished, tmp_path):
 
 def _tabled(g):
   """A /generation message's fields that a history table keeps (warpevo.state.HISTORY), rounded as it rounds them,
-  less its clock (wall.total)."""
-  return [state._cell(g[k], k in state.EXACT) for k in state.SCALARS] + [state._cell(x) for x in g["returns_by_behaviour"]]
+  less the seed and its clock (wall.total)."""
+  return state._row(0, g)[1:-1]
 
 
 def test_a_saved_state_restores_the_run_and_continues_as_its_run_dir(finished, tmp_path):
