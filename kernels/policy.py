@@ -11,8 +11,9 @@ fastest launch index: neighbouring threads are neighbouring worlds and read neig
 ``normalize_inputs`` x = clip((obs − mean)/std, ±5) with the statistics of the world's group (its ES
 replication); ``hidden_preactivation`` n = W1·x + b1; ``hidden_activation`` a = tanh(n) (standard,
 ``ngated == 0``) or, neuro-regulated, a_k = tanh(n_k)·logistic(n_{k+nhidden/2}) for k < ngated and 0
-otherwise; ``output_layer`` y = W2·a + b2 plus optional Gaussian action noise, clipped to ±1 (the
-actuators' ctrl range) — a non-finite output is passed on as it is, for the termination kernel to catch.
+otherwise, ngated read per group (so networks of one shape, standard or gated in either split, share a
+batch); ``output_layer`` y = W2·a + b2 plus optional Gaussian action noise, clipped to ±1 (the actuators'
+ctrl range) — a non-finite output is passed on as it is, for the termination kernel to catch.
 """
 
 import warp as wp
@@ -62,17 +63,19 @@ def hidden_preactivation(
 @wp.kernel
 def hidden_activation(
   # Model:
-  ngated: int,
+  ngated_in: wp.array(dtype=int),
   # In:
   pre_in: wp.array2d(dtype=float),
+  world_group_in: wp.array(dtype=int),
   done_in: wp.array(dtype=int),
   # Out:
   hidden_out: wp.array2d(dtype=float),
 ):
-  """pre_in, hidden_out (nhidden, nworld): unit j is gated by unit j + nhidden/2."""
+  """ngated_in (ngroup,); pre_in, hidden_out (nhidden, nworld): unit j is gated by unit j + nhidden/2."""
   j, w = wp.tid()
   if done_in[w] != 0:
     return
+  ngated = ngated_in[world_group_in[w]]
   a = wp.tanh(pre_in[j, w])
   if ngated > 0:
     a = 0.0

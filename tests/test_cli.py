@@ -13,6 +13,7 @@ from omegaconf import OmegaConf
 
 from warpevo.cli import CONF_DIR
 from warpevo.config import register
+from warpevo.log.reader import read
 from warpevo.train import run
 
 TINY = ["max_generations=2", "es.pairs=2", "env.max_steps=20", "device=cpu", "quiet=true"]
@@ -66,9 +67,10 @@ def test_multirun_writes_every_job(tmp_path):
 
 
 def test_together_runs_the_jobs_side_by_side_with_the_same_results(tmp_path):
-  """together=true: the sweep's jobs train in one process, taking turns; each job's results equal those of
-  the same sweep run job after job, and its progress lines carry its number."""
-  sweep = ["-m", "seed=1,3", "strategy=paired,per_behaviour", *TINY]
+  """together=true: the sweep's jobs train in one process — here all four in one shared batch, each with its
+  own strategy and network type and the same seed; each job's results (best episodes included) equal those
+  of the same sweep run job after job, and its progress lines carry its number."""
+  sweep = ["-m", "network=standard,gated", "strategy=paired,per_behaviour", *TINY]
   a = cli([*sweep, "together=true", "quiet=false", f"hydra.sweep.dir={tmp_path / 'together'}"], tmp_path)
   b = cli([*sweep, f"hydra.sweep.dir={tmp_path / 'apart'}"], tmp_path)
   assert a.returncode == 0 and b.returncode == 0, a.stderr + b.stderr
@@ -77,7 +79,10 @@ def test_together_runs_the_jobs_side_by_side_with_the_same_results(tmp_path):
     for s in sa + sb:
       s.pop("wall_time")
     assert sa == sb
+    ra, rb = ([(m["behaviour"], m["return"]) for m in read(str(tmp_path / d / str(job) / "seed_1.mcap")).rollouts] for d in ("together", "apart"))
+    assert ra == rb and len(ra) == 2
   lines = a.stdout.splitlines()
+  assert sum("worlds shared by 4 runs" in line for line in lines) == 4
   assert any(line.startswith("[job 3] gen ") for line in lines)
   first_done = next(i for i, line in enumerate(lines) if "seed 1: best" in line)
   assert any(line.startswith("[job 3] gen ") for line in lines[:first_done])  # job 3 trained before job 0 finished
@@ -148,42 +153,68 @@ def test_progress_eta_is_the_slowest_replications():
 
 
 def test_together_notes_a_failed_job_and_finishes_the_others(tmp_path, monkeypatch, capsys):
-  """A together job that raises while training, or while finishing, gets its error.txt and a FAILED_JOBS line;
-  the other jobs train on and finish, and a job that failed in training is not finished."""
-  from warpevo import train
+  """A together job that raises while training (its trainer, or logging its generations), while being
+  built, or while finishing, gets its error.txt and a FAILED_JOBS line and starts nothing new; the other
+  jobs train on and finish, and a job that failed before finishing is not finished."""
+  from warpevo import train, trainer
 
-  class FakeJob:
-    def __init__(self, job, fail_turn=None, fail_finish=False):
-      self.job, self.turns, self.finished, self.fail_turn, self.fail_finish = job, 0, False, fail_turn, fail_finish
-      self.runner = self
+  class FakeTrainer:
+    def __init__(self, job):
+      self.job, self.turns, self.drained = job, 0, False
 
-    def record(self, done):
+    def end(self):
+      self.turns += 1
+      if self.job.number == 0 and self.turns == 2:
+        raise RuntimeError("job 0 broke")
+      return [(self.job.rep, {})]
+
+    def begin(self):
       pass
 
-    def turn(self, record):
-      self.turns += 1
-      if self.turns == self.fail_turn:
-        raise RuntimeError(f"job {self.job} broke")
+  class FakeRunner:
+    def __init__(self, number):
+      self.number, self.rep = number, object()
+      self.trainers, self.reps = [FakeTrainer(self)], [self.rep]
+
+    def drain(self):
+      self.trainers[0].drained = True
+
+  class FakeJob:
+    def __init__(self, cfg, out_dir, records, job, label, runner):
+      if job == 3:
+        raise ValueError("cannot build")
+      self.job, self.runner, self.finished = job, runner, False
+      built.append(self)
+
+    def record(self, done):
+      assert done == [(self.runner.rep, {})]
+      if self.job == 4:
+        raise OSError("disk full")
 
     @property
     def running(self):
-      return self.turns < 3
+      return self.runner.trainers[0].turns < 3
 
     def finish(self):
-      if self.fail_finish:
+      if self.job == 2:
         raise ValueError("cannot finish")
       self.finished = True
 
-  jobs = [FakeJob(0, fail_turn=2), FakeJob(1), FakeJob(2, fail_finish=True)]
-  for j in jobs:
-    (tmp_path / str(j.job)).mkdir()
+  runners, built = [FakeRunner(n) for n in range(5)], []
+  monkeypatch.setattr(trainer.Runner, "together", staticmethod(lambda runs: runners))
+  monkeypatch.setattr(train, "Job", FakeJob)
   monkeypatch.setattr(train, "FAILED_JOBS", [])
-  monkeypatch.setattr(train, "TOGETHER", [(j, tmp_path / str(j.job) / "error.txt", f"seed={j.job}") for j in jobs])
+  for n in range(5):
+    (tmp_path / str(n)).mkdir()
+  monkeypatch.setattr(train, "TOGETHER", [(None, "cpu", str(tmp_path / str(n)), None, n, tmp_path / str(n) / "error.txt", f"seed={n}") for n in range(5)])
   train._run_together()
-  assert [j.turns for j in jobs] == [2, 3, 3] and [j.finished for j in jobs] == [False, True, False]
-  assert (tmp_path / "0" / "error.txt").read_text() == "RuntimeError: job 0 broke\n"
-  assert (tmp_path / "2" / "error.txt").read_text() == "ValueError: cannot finish\n"
-  assert not (tmp_path / "1" / "error.txt").exists()
-  assert train.FAILED_JOBS == [f"job 0 ({tmp_path / '0'}): RuntimeError: job 0 broke", f"job 2 ({tmp_path / '2'}): ValueError: cannot finish"]
+  errors = {0: "RuntimeError: job 0 broke", 2: "ValueError: cannot finish", 3: "ValueError: cannot build", 4: "OSError: disk full"}
+  assert [r.trainers[0].turns for r in runners] == [2, 3, 3, 0, 1]
+  assert [r.trainers[0].drained for r in runners] == [True, False, False, True, True]
+  assert [(j.job, j.finished) for j in built] == [(0, False), (1, True), (2, False), (4, False)]
+  for n in range(5):
+    f = tmp_path / str(n) / "error.txt"
+    assert (f.read_text() if f.exists() else None) == (errors[n] + "\n" if n in errors else None)
+  assert train.FAILED_JOBS == [f"job {n} ({tmp_path / str(n)}): {errors[n]}" for n in (3, 4, 0, 2)]
   assert "warpevo-train: job 0 (seed=0) failed: RuntimeError: job 0 broke" in capsys.readouterr().err
   assert train.TOGETHER == []

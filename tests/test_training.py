@@ -111,6 +111,39 @@ def test_streams_split_the_replications_without_changing_results():
     np.testing.assert_array_equal(a.es.theta, b.es.theta)
 
 
+def test_runs_together_share_a_batch_only_when_their_physics_match():
+  """Runner.together: runs that differ in strategy, network type or split share one trainer (one rollout,
+  each replication's slot its own width and gated units); a different episode length, hidden layer or
+  device, rollout.share=false or streams > 1 gets a batch of its own; a mismatched join is refused."""
+  from warpevo.config import NetworkConfig
+
+  base = small(replications=2)
+
+  def variant(strategy="paired", network=None, **kw):
+    return dataclasses.replace(base, strategy=StrategyConfig(name=strategy), network=network or NetworkConfig(), **kw)
+
+  gated = NetworkConfig(type="gated")
+  runs = [
+    (variant(), "cpu"),
+    (variant("per_behaviour", gated), "cpu"),
+    (variant(network=NetworkConfig(type="gated", split="reference_code")), "cpu"),
+    (variant(env=EnvConfig(name="hopper", max_steps=40)), "cpu"),
+    (variant(network=NetworkConfig(hidden=20)), "cpu"),
+    (variant(rollout=dataclasses.replace(base.rollout, share=False)), "cpu"),
+    (variant(rollout=dataclasses.replace(base.rollout, streams=2)), "cpu"),
+  ]
+  r = Runner.together(runs)
+  shared = r[0].trainers[0]
+  assert [x.trainers[0] is shared for x in r] == [True, True, True, False, False, False, False]
+  assert [x.runs for x in r] == [3, 3, 3, 1, 1, 1, 1] and len(r[6].trainers) == 2
+  assert [len(x.reps) for x in r] == [2] * 7 and all(rep in shared.reps for x in r[:3] for rep in x.reps)
+  assert [s.hi - s.lo for s in shared.slots] == [11, 11, 18, 18, 11, 11]  # 7 individuals × 1 or 2 episodes + 4
+  assert shared.rollout.ngated.numpy().tolist() == [0, 0, 25, 25, 16, 16]
+  assert shared.rollout.nworld == 80 and shared.slots[-1].hi == 80
+  with pytest.raises(ValueError, match="must match its physics"):
+    Trainer(base, "cpu", joined=[(runs[3][0], None)])
+
+
 def test_budget_stops_at_generation_boundary_and_counts_post_steps():
   cfg = small(budget_steps=300)
   cfg.max_generations = None
@@ -191,5 +224,5 @@ def test_contact_overflow_fails_episodes_without_stopping_the_run(monkeypatch):
   while t.running:
     seen += [s for _, s in t.step()]
   for s in seen:  # an episode can still end otherwise (a fall) before the shared pool overflows
-    assert s["reasons"]["overflow"] >= t.ntrain // 2 and s["failed"] == s["reasons"]["overflow"] + s["reasons"]["nonfinite"]
+    assert s["reasons"]["overflow"] >= t.reps[0].ntrain // 2 and s["failed"] == s["reasons"]["overflow"] + s["reasons"]["nonfinite"]
   assert t.reps[0].generation == 3 and t.reps[0].post_evaluations == 3

@@ -3,16 +3,18 @@
 # train every condition of CONDITIONS side by side (together=true) for WALL seconds, then compact the logs
 # (full-size chunks, a third of the bytes) and copy the run dirs into OUT_DIR/<condition>/.
 #
-#   tools/study_segment.sh CONDITIONS STATE OUT_DIR WALL
+#   tools/study_segment.sh CONDITIONS STATE OUT_DIR WALL [OVERRIDE…]
 #
 # CONDITIONS: one condition a line, "<name> <warpevo-train overrides>" ('#' starts a comment), e.g. study/conditions.txt.
 # STATE: where each condition's stub is, STATE/<name>/stub (a saved study state, e.g. study, or
 # `warpevo-carry stub <last segment>/<name> STATE/<name>/stub`); a condition without one starts from scratch
 # (alone for its first generation, then with the others). Back home, `warpevo-carry merge OUT_DIR/<name> …` joins
 # a later segment onto the first, and `warpevo-carry save OUT_DIR/<name> STATE/<name>` adds it to the state.
+# OVERRIDEs (resumable ones, e.g. rollout.share=false) go to the side-by-side run.
 set -euo pipefail
-[ $# -eq 4 ] || { echo "usage: $0 CONDITIONS STATE OUT_DIR WALL" >&2; exit 2; }
+[ $# -ge 4 ] || { echo "usage: $0 CONDITIONS STATE OUT_DIR WALL [OVERRIDE…]" >&2; exit 2; }
 conditions=$1 state=$2 out=$3 wall=$4
+shift 4
 train=(python3 -m warpevo)
 work=$(mktemp -d)
 names=()
@@ -28,7 +30,7 @@ while read -r name overrides; do
 done < "$conditions"
 [ ${#names[@]} -gt 0 ] || { echo "$0: no conditions in $conditions" >&2; exit 2; }
 dirs=$(printf "$work/%s," "${names[@]}")
-"${train[@]}" -m resume="${dirs%,}" together=true wall_limit="$wall" quiet=true
+"${train[@]}" -m resume="${dirs%,}" together=true wall_limit="$wall" quiet=true "$@"
 mkdir -p "$out"
 for name in "${names[@]}"; do
   python3 -m warpevo.tools.carry compact "$work/$name"

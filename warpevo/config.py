@@ -115,6 +115,11 @@ class RolloutConfig:
   batches leave most of it idle). Capped at ``replications``; results do not depend on it. For the study's 11
   Hopper replications 4 measured 24% slower than 1 on an H100 (BENCHMARKS.md): one batch costs a control
   step's latency once, several pay it each."""
+  share: bool = True
+  """With ``together=true``: share one batch (one rollout, one graph, one control step's latency) with the
+  sweep's other jobs on the same device whose env, physics, rollout settings, hidden units and action noise
+  match — whatever their strategy or network type (standard or gated in either split) — instead of a batch of
+  its own on its own CUDA stream. Needs ``streams`` 1; results do not depend on it."""
 
 
 @dataclass
@@ -144,9 +149,10 @@ class Config:
   """No per-generation progress lines."""
   together: bool = False
   """Multirun (``-m``) with Hydra's basic launcher: run the sweep's jobs side by side in this one process
-  instead of one after another — every job's trainers take turns, each on its own CUDA stream, so small
-  jobs share the GPU (four jobs of the study's 11 Hopper replications: 2.38× the steps/s of one alone on an
-  H100, BENCHMARKS.md). Results are as if run apart; progress lines are prefixed ``[job N]``."""
+  instead of one after another — jobs whose physics match share one batch (``rollout.share``), the others'
+  trainers take turns, each on its own CUDA stream, so small jobs share the GPU (four jobs of the study's 11
+  Hopper replications, each its own batch: 2.38× the steps/s of one alone on an H100, BENCHMARKS.md).
+  Results are as if run apart; progress lines are prefixed ``[job N]``."""
   checkpoint_every: int = 100
   """Generations between checkpoints in the log (and one at the end, and at a wall_limit or signal stop).
   What a kill can lose; each costs ~51 KB (Hopper) or ~160 KB (Ant) of log, against ~0.2 KB per generation."""

@@ -1,7 +1,7 @@
 """``warpevo-train resume=RUN_DIR``: continue a run from its last checkpoints.
 
 The resumed run takes the config logged by the run itself; overrides on the resume command line may change
-only what cannot change results so far (``RESUMABLE``: output, device, check cadence, overlap, streams, together, and the budget or
+only what cannot change results so far (``RESUMABLE``: output, device, check cadence, overlap, streams, sharing, together, and the budget or
 generation limit, to extend or end a run — also a finished one). Any other change is refused, unless
 ``resume_force=true``.
 Each replication restarts from its own last checkpoint; its log is rewritten up to that generation and
@@ -26,6 +26,7 @@ RESUMABLE = {
   "rollout.graph",
   "rollout.streams",
   "rollout.overlap",
+  "rollout.share",
   "together",
   "budget_steps",
   "max_generations",

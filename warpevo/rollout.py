@@ -150,7 +150,10 @@ class Rollout:
     rollout_cfg: RolloutConfig | None = None,
     ngroup: int = 1,
     nconmax: int | None = None,
+    group_ngated: np.ndarray | None = None,
   ):
+    """``group_ngated`` (ngroup,): each world group's gated hidden units, for groups whose networks differ
+    only in that (net's shape, standard or gated in either split); net.ngated for all by default."""
     self.env, self.env_cfg, self.net = env, env_cfg, net
     self.nworld, self.ngroup, self.device = nworld, ngroup, device
     self.rollout_cfg = rollout_cfg or RolloutConfig()
@@ -176,6 +179,10 @@ class Rollout:
       self.norm_mean = wp.zeros((ngroup, L.nobs), dtype=f32)
       self.norm_std = wp.ones((ngroup, L.nobs), dtype=f32)
       self.world_group = wp.zeros(n, dtype=i32)
+      ngated = np.full(ngroup, net.ngated) if group_ngated is None else np.asarray(group_ngated)
+      if ngated.shape != (ngroup,):
+        raise ValueError(f"group_ngated has shape {ngated.shape}; expected {(ngroup,)}")
+      self.ngated: wp.array = wp.array(ngated.astype(np.int32), dtype=i32)
       self.behaviour = wp.zeros(n, dtype=i32)
       self.reset_seed = wp.zeros(n, dtype=i32)
       self.noise_seed = wp.zeros(n, dtype=i32)
@@ -302,7 +309,7 @@ class Rollout:
     n, net, L, done = self.nworld, self.net, self.layout, self.done
     self._launch(policy.normalize_inputs, (L.nobs, n), [self.obs, self.norm_mean, self.norm_std, self.world_group, done, self.x])
     self._launch(policy.hidden_preactivation, (net.nhidden, n), [self.params, self.x, done, self.pre])
-    self._launch(policy.hidden_activation, (net.nhidden, n), [net.ngated, self.pre, done, self.hidden])
+    self._launch(policy.hidden_activation, (net.nhidden, n), [self.ngated, self.pre, self.world_group, done, self.hidden])
     self._launch(policy.output_layer, (L.nact, n), [net.nin, self.noise_std, self.params, self.hidden, self.noise_seed, self.lengths, done, self.d.ctrl])
 
   def _physics(self) -> None:

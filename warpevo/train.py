@@ -150,7 +150,8 @@ class Job:
   """One run in training: its runner (trainers), logs, checkpoints and progress line. ``drive`` advances
   it; ``finish`` writes its ending."""
 
-  def __init__(self, cfg: Config, out_dir: str, records: dict | None = None, job: int = 0, label: str = ""):
+  def __init__(self, cfg: Config, out_dir: str, records: dict | None = None, job: int = 0, label: str = "", runner=None):
+    """``runner``: its replications, built for it (``Runner.together``); by default a Runner of its own."""
     from .device import resolve
     from .trainer import Runner
 
@@ -162,7 +163,7 @@ class Job:
     if records is not None and os.path.exists(os.path.join(out_dir, "summary.json")):
       os.remove(os.path.join(out_dir, "summary.json"))  # an extended run: its old summary no longer holds
     self.started = time.perf_counter()
-    self.runner = runner = Runner(cfg, device)
+    self.runner = runner = Runner(cfg, device) if runner is None else runner
     trainer = runner.trainers[0]  # for what all trainers share: model, network, env
     info = self.info = versions(device)
     self.logs: dict[int, RunLog] = {}
@@ -194,6 +195,7 @@ class Job:
     if not cfg.quiet:
       resumed = "" if records is None else f", resumed at generation {min(r.generation for r in runner.reps)}"
       streams = "" if cfg.rollout.streams == 1 else f" in {len(runner.trainers)} streams"
+      streams += "" if runner.runs == 1 else f" shared by {runner.runs} runs"
       print(
         f"{label}warpevo: {cfg.env.name} {cfg.network.type} {cfg.strategy.name} × {cfg.replications} on {info['device_name']} ({device}), {runner.nworld} worlds{streams} → {out_dir}{resumed}",
         flush=True,
@@ -269,26 +271,46 @@ class Job:
 
 def drive(jobs: list[Job], on_error=None) -> None:
   """Advances every job's trainers in turn until all jobs are done: each trainer's next control steps are
-  launched right after its last ones are read (and its completed generations logged), so on a GPU the
-  trainers of all jobs run side by side on their own streams. With ``on_error(job, exc)``, a job that
-  raises is dropped and the others go on; without it the exception propagates. Once warpevo.stop.STOP has
+  launched right after its last ones are read (and the generations completed in them logged, each by its
+  job), so on a GPU the trainers of all jobs run side by side on their own streams. With ``on_error(job,
+  exc)``, a job that raises is dropped (its replications start nothing new) and the others go on — all the
+  jobs of a shared trainer that raises; without it the exception propagates. Once warpevo.stop.STOP has
   received a signal, every job stops as at its wall limit."""
   live = list(jobs)
+
+  def drop(j: Job, e: Exception) -> None:
+    if on_error is None:
+      raise e
+    j.runner.drain()
+    on_error(j, e)
+    live.remove(j)
+
   while live:
     if STOP.signum is not None:
       for j in live:
         j.stop(f"{STOP.name} received")
-    for j in list(live):
+    for t in list({id(t): t for j in live for t in j.runner.trainers}.values()):
+      holders = [j for j in live if t in j.runner.trainers]
       try:
-        j.runner.turn(j.record)
+        out = t.end()
       except Exception as e:
-        if on_error is None:
-          raise
-        on_error(j, e)
-        live.remove(j)
+        for j in holders:
+          drop(j, e)
         continue
-      if not j.running:
-        live.remove(j)
+      for j in holders:
+        mine = [(rep, stats) for rep, stats in out if rep in j.runner.reps]
+        try:
+          if mine:
+            j.record(mine)
+        except Exception as e:
+          drop(j, e)
+      try:
+        t.begin()
+      except Exception as e:
+        for j in [j for j in holders if j in live]:
+          drop(j, e)
+    for j in [j for j in live if not j.running]:
+      live.remove(j)
 
 
 def _stop_unfinished(reps: list, logs: dict, checkpointed: dict[int, int], reason: str, quiet: bool, out_dir: str) -> list[dict]:
@@ -312,7 +334,8 @@ def _stop_unfinished(reps: list, logs: dict, checkpointed: dict[int, int], reaso
 register()
 FAILED_JOBS: list[str] = []  # multirun jobs that failed, reported after the sweep
 STOPPED: list[str] = []  # run dirs a signal left unfinished (see warpevo.stop)
-TOGETHER: list[tuple[Job, Path, str]] = []  # together=true: the sweep's jobs (job, its error file, its name), run after it
+# together=true: the sweep's jobs (config, device, run dir, records, number, error file, name), run after it
+TOGETHER: list[tuple[Config, str, str, dict | None, int, Path, str]] = []
 BASIC_LAUNCHER = "hydra._internal.core_plugins.basic_launcher.BasicLauncher"
 
 
@@ -350,7 +373,10 @@ def _app(dcfg: DictConfig) -> None:
     if cfg.together and hc.mode == RunMode.MULTIRUN:
       if hc.launcher._target_ != BASIC_LAUNCHER:
         raise ValueError(f"together=true runs the jobs in this process: it needs Hydra's basic launcher, not {hc.launcher._target_}")
-      TOGETHER.append((Job(todo, out_dir, records, job, label=f"[job {job}] "), error_file, " ".join(hc.overrides.task)))
+      from .device import resolve
+
+      validate(todo)
+      TOGETHER.append((todo, resolve(todo.device, job), out_dir, records, job, error_file, " ".join(hc.overrides.task)))
     else:
       run(todo, out_dir, records, job)
   except Exception as e:
@@ -372,18 +398,31 @@ def _note_failure(error_file: Path, job: int, name: str, e: Exception) -> str:
 
 
 def _run_together() -> None:
-  """The jobs a together=true sweep collected, driven side by side; one job's failure is noted in its dir
-  (error.txt) and reported, the others go on."""
-  entries = {j: (f, name) for j, f, name in TOGETHER}  # a Job hashes by identity
+  """The jobs a together=true sweep collected, driven side by side (those whose physics match in one
+  batch: ``Runner.together``); one job's failure is noted in its dir (error.txt) and reported, the others
+  go on."""
+  from .trainer import Runner
+
+  collected = list(TOGETHER)
   TOGETHER.clear()
+  runners = Runner.together([(cfg, device) for cfg, device, *_ in collected])
+  entries: dict[Job, tuple[Path, str]] = {}  # a Job hashes by identity
   dropped: set[Job] = set()
 
+  def noted(job: int, f: Path, name: str, e: Exception) -> None:
+    line = _note_failure(f, job, name, e)
+    FAILED_JOBS.append(f"job {job} ({f.parent}): {line}")  # as FailureReport lists the sweep's error files
+
   def failed(j: Job, e: Exception) -> None:
-    f, name = entries[j]
-    line = _note_failure(f, j.job, name, e)
-    FAILED_JOBS.append(f"job {j.job} ({f.parent}): {line}")  # as FailureReport lists the sweep's error files
+    noted(j.job, *entries[j], e)
     dropped.add(j)
 
+  for (cfg, _, out_dir, records, job, f, name), runner in zip(collected, runners):
+    try:
+      entries[Job(cfg, out_dir, records, job, label=f"[job {job}] ", runner=runner)] = (f, name)
+    except Exception as e:
+      runner.drain()  # its replications may share a batch with the others': they must not train unlogged
+      noted(job, f, name, e)
   drive(list(entries), on_error=failed)
   for j in entries:
     if j not in dropped:

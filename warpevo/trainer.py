@@ -13,7 +13,10 @@ the host takes those ES steps, so the GPU runs while the host computes.
 
 With ``rollout.streams`` = S > 1 the replications are split into S trainers, each with its own rollout on
 its own CUDA stream (``Runner``), run in turn so that the GPU works on the others while the host waits for
-one or takes its ES steps; the replications are independent, so the split changes no result.
+one or takes its ES steps; the replications are independent, so the split changes no result. The other way
+round, runs trained together whose physics match (``share_key``) put their replications into one trainer
+(``Runner.together``): one batch, each replication in its own slot with its own strategy and network type
+(standard or gated, of one shape), one control step's latency for all.
 
 Seeds: replication k uses seed + k for everything it draws (initial θ, noise, behaviours, episode seeds);
 its post-evaluations use fixed initial conditions drawn from seed + k + 100000.
@@ -88,7 +91,10 @@ class Replication:
   """One ES run: its state, RNG, normaliser, step count and records."""
 
   def __init__(self, index: int, seed: int, cfg: Config, net: NetworkSpec):
-    self.index, self.seed, self.cfg = index, seed, cfg
+    self.index, self.seed, self.cfg, self.net = index, seed, cfg, net
+    self.strategy = get_strategy(cfg.strategy.name, cfg.strategy.post_episodes)
+    self.individuals = 2 * cfg.es.pairs + 1
+    self.ntrain = self.individuals * self.strategy.episodes  # training episodes a generation
     self.rng = np.random.default_rng(seed)
     self.es = openai.ESState.init(net.init(self.rng, cfg.network.init_norm_hidden, cfg.network.init_norm_out))
     self.norm = Normalizer.init(net.nin, cfg.es.normalizer_var_floor)
@@ -141,22 +147,48 @@ class Batch:
   post: Pending | None
 
 
-class Trainer:
-  """Builds the rollout for R replications (seeds: ``seeds``, default seed … seed + replications − 1) and
-  runs them to their budgets."""
+def share_key(cfg: Config) -> str:
+  """What runs must agree on to share a batch: the env and its physics, the rollout settings, the hidden
+  layer's size and the action noise (the policy's shape and what the captured launches bake in)."""
+  return repr((cfg.env, cfg.physics, cfg.rollout, cfg.network.hidden, cfg.network.action_noise))
 
-  def __init__(self, cfg: Config, device: str, seeds: list[int] | None = None):
+
+@dataclasses.dataclass(frozen=True)
+class Slot:
+  """A replication's worlds in the batch: its training episodes lo:mid, its post-evaluation mid:hi."""
+
+  lo: int
+  mid: int
+  hi: int
+
+
+class Trainer:
+  """Builds one rollout for the replications of ``cfg`` (seeds: ``seeds``, default seed … seed +
+  replications − 1) and of the runs ``joined`` to it ((config, seeds or None) each; their share_key must
+  match cfg's), and runs them to their budgets. ``cfg`` stands for what they share (share_key); all else is
+  each replication's own (``Replication.cfg``)."""
+
+  def __init__(self, cfg: Config, device: str, seeds: list[int] | None = None, joined: list[tuple[Config, list[int] | None]] | None = None):
     self.cfg = cfg
     self.env = get_env(cfg.env.name)
-    self.strategy = get_strategy(cfg.strategy.name, cfg.strategy.post_episodes)
-    self.individuals = 2 * cfg.es.pairs + 1
-    self.ntrain = self.individuals * self.strategy.episodes
-    self.slot = self.ntrain + cfg.strategy.post_episodes
-    self.seeds = list(range(cfg.seed, cfg.seed + cfg.replications)) if seeds is None else list(seeds)
-    self.R = len(self.seeds)
     self.net = policy_network(self.env, cfg.physics, cfg.network)
-    self.rollout = Rollout(self.env, cfg.env, cfg.physics, self.net, self.R * self.slot, device, cfg.rollout, ngroup=self.R)
-    self.reps = [Replication(k, seed, cfg, self.net) for k, seed in enumerate(self.seeds)]
+    self.members: list[list[Replication]] = []  # the replications of cfg, then of each joined run
+    self.reps: list[Replication] = []
+    for c, s in [(cfg, seeds), *(joined or [])]:
+      if share_key(c) != share_key(cfg):
+        raise ValueError(f"a run joined to a batch must match its physics, rollout and network shape: {share_key(c)} vs {share_key(cfg)}")
+      net = policy_network(self.env, c.physics, c.network)
+      reps = [Replication(len(self.reps) + k, seed, c, net) for k, seed in enumerate(range(c.seed, c.seed + c.replications) if s is None else s)]
+      self.members.append(reps)
+      self.reps += reps
+    self.seeds = [r.seed for r in self.reps]
+    self.R = len(self.reps)
+    self.slots: list[Slot] = []
+    for rep in self.reps:
+      lo = self.slots[-1].hi if self.slots else 0
+      self.slots.append(Slot(lo, lo + rep.ntrain, lo + rep.ntrain + rep.cfg.strategy.post_episodes))
+    ngated = np.array([r.net.ngated for r in self.reps])
+    self.rollout = Rollout(self.env, cfg.env, cfg.physics, self.net, self.slots[-1].hi, device, cfg.rollout, ngroup=self.R, group_ngated=ngated)
     # Host seconds per phase of step(), summed: ES ask + batch inputs, the rollout, ES tell + statistics.
     self.wall = {"prepare": 0.0, "evaluate": 0.0, "consume": 0.0}
     self.x = self._empty_inputs()  # the slots' inputs
@@ -165,27 +197,27 @@ class Trainer:
     self.launched = False  # control steps launched and not yet waited for
     overlap = cfg.rollout.overlap
     self.overlap = self.rollout.stream is not None if overlap is None else overlap
-    self.draining = False  # set: start nothing new, let the running slots finish (a clean stop)
+    self.draining: set[int] = set()  # replications (by index) that start nothing new: a clean stop
 
   # -- one generation ------------------------------------------------------------------------------
   def _prepare(self, rep: Replication) -> Batch:
     mean, std = rep.norm.mean, rep.norm.std
     if not rep.training:
       return Batch(None, mean, std, rep.pending)
-    eps, candidates = openai.ask(rep.es, rep.rng, self.cfg.es)
-    behaviours = self.strategy.assign(rep.rng, self.cfg.es.pairs)
+    eps, candidates = openai.ask(rep.es, rep.rng, rep.cfg.es)
+    behaviours = rep.strategy.assign(rep.rng, rep.cfg.es.pairs)
     individuals = np.vstack([candidates, rep.es.theta[None]])
     return Batch(Proposal(eps, behaviours, individuals), mean, std, rep.pending)
 
   def _empty_inputs(self) -> dict[str, np.ndarray]:
     """Inputs with every world inactive and each replication's current normaliser."""
-    n, W = self.R * self.slot, self.slot
+    n = self.rollout.nworld
     x: dict[str, np.ndarray] = {
       "params": np.zeros((n, self.net.nparam)),
       "behaviour": np.zeros(n, np.int32),
       "reset_seed": np.zeros(n, np.int64),
       "noise_seed": np.zeros(n, np.int64),
-      "world_group": np.repeat(np.arange(self.R), W).astype(np.int32),
+      "world_group": np.concatenate([np.full(s.hi - s.lo, k) for k, s in enumerate(self.slots)]).astype(np.int32),
       "collect": np.zeros(n, np.int32),
       "active": np.zeros(n, np.int32),
       "norm_mean": np.stack([r.norm.mean for r in self.reps]),
@@ -195,32 +227,31 @@ class Trainer:
 
   def _fill(self, x: dict[str, np.ndarray], rep: Replication, b: Batch) -> None:
     """Writes replication rep's slot of the inputs x for batch b (draws its episode seeds)."""
-    W, E, k = self.slot, self.strategy.episodes, rep.index
-    lo, mid, hi = k * W, k * W + self.ntrain, (k + 1) * W
+    E, k, es = rep.strategy.episodes, rep.index, rep.cfg.es
+    lo, mid, hi = dataclasses.astuple(self.slots[k])
     for key in ("params", "behaviour", "reset_seed", "noise_seed", "collect", "active"):
       x[key][lo:hi] = 0
     x["norm_mean"][k], x["norm_std"][k] = b.norm_mean, b.norm_std
     if b.proposal is not None:
       x["params"][lo:mid] = np.repeat(b.proposal.individuals, E, axis=0)
       x["behaviour"][lo:mid] = b.proposal.behaviours.ravel()
-      x["reset_seed"][lo:mid] = rep.rng.integers(_SEED_MAX, size=self.ntrain)
-      x["noise_seed"][lo:mid] = rep.rng.integers(_SEED_MAX, size=self.ntrain)
-      if self.cfg.es.normalizer_all:
+      x["reset_seed"][lo:mid] = rep.rng.integers(_SEED_MAX, size=rep.ntrain)
+      x["noise_seed"][lo:mid] = rep.rng.integers(_SEED_MAX, size=rep.ntrain)
+      if es.normalizer_all:
         x["collect"][lo:mid] = 1
       else:
-        x["collect"][lo:mid] = rep.rng.random(self.ntrain) < self.cfg.es.normalizer_fraction
+        x["collect"][lo:mid] = rep.rng.random(rep.ntrain) < es.normalizer_fraction
       x["active"][lo:mid] = 1
     if b.post is not None:
       x["params"][mid:hi] = b.post.theta
-      x["behaviour"][mid:hi] = self.strategy.post_behaviours()
+      x["behaviour"][mid:hi] = rep.strategy.post_behaviours()
       x["reset_seed"][mid:hi] = rep.post_reset_seed
       x["noise_seed"][mid:hi] = rep.post_noise_seed
       x["active"][mid:hi] = 1
 
   def _consume(self, rep: Replication, b: Batch, res: RolloutResult, wall_rollout: float) -> dict | None:
     t0 = time.perf_counter()
-    W, k = self.slot, rep.index
-    lo, mid, hi = k * W, k * W + self.ntrain, (k + 1) * W
+    lo, mid, hi = dataclasses.astuple(self.slots[rep.index])
     returns = np.where(res.failed, np.nan, res.returns)
     rep.steps += int(res.lengths[lo:hi].sum())
     post_fitness = None
@@ -233,12 +264,11 @@ class Trainer:
     if p is None:
       rep.wall_time = time.perf_counter() - rep.started
       return None
-    E = self.strategy.episodes
-    ep_returns = returns[lo:mid].reshape(self.individuals, E)
-    fitness = self.strategy.fitness(ep_returns)
+    ep_returns = returns[lo:mid].reshape(rep.individuals, rep.strategy.episodes)
+    fitness = rep.strategy.fitness(ep_returns)
     cand = fitness[:-1]
     centroid_f = fitness[-1]
-    rep.es = openai.tell(rep.es, p.eps, cand, self.cfg.es)
+    rep.es = openai.tell(rep.es, p.eps, cand, rep.cfg.es)
     collected = self.x["collect"][lo:mid].astype(bool)
     rep.norm.add(res.obs_sum[lo:mid][collected].sum(0), res.obs_sumsq[lo:mid][collected].sum(0), res.obs_count[lo:mid][collected].sum())
     rep.generation += 1
@@ -284,17 +314,17 @@ class Trainer:
 
   def begin(self) -> bool:
     """Starts the next generation (and/or pending post-evaluation) of every active replication whose slot
-    is free (none while draining) and, unless ``end`` already did, launches the next ``check_every`` control
+    is free (but none draining) and, unless ``end`` already did, launches the next ``check_every`` control
     steps without waiting for them; returns whether any slot is running."""
     t0 = time.perf_counter()
-    fresh = [] if self.draining else [r for r in self.reps if r.active and self.in_flight[r.index] is None]
+    fresh = [r for r in self.reps if r.active and self.in_flight[r.index] is None and r.index not in self.draining]
     for rep in fresh:
       b = self._prepare(rep)
       self.in_flight[rep.index] = b
       self._fill(self.x, rep, b)
     t1 = time.perf_counter()
     if fresh:
-      slots = [slice(rep.index * self.slot, (rep.index + 1) * self.slot) for rep in fresh]
+      slots = [slice(self.slots[rep.index].lo, self.slots[rep.index].hi) for rep in fresh]
       self._upload(self.x, slots)
       starting = np.zeros(self.rollout.nworld, bool)
       for rep, worlds in zip(fresh, slots):
@@ -318,8 +348,8 @@ class Trainer:
       return []
     t0 = time.perf_counter()
     self.launched = False
-    done = self.rollout.wait().reshape(self.R, self.slot)
-    finished = [k for k, b in enumerate(self.in_flight) if b is not None and done[k].all()]
+    done = self.rollout.wait()
+    finished = [k for k, b in enumerate(self.in_flight) if b is not None and done[self.slots[k].lo : self.slots[k].hi].all()]
     if not finished:
       self.wall["evaluate"] += time.perf_counter() - t0
       return []
@@ -349,18 +379,18 @@ class Trainer:
         return out
     return []
 
-  def best_episodes(self) -> dict[int, list[dict]]:
-    """Per replication (by seed) with a post-evaluated policy: one recorded episode per behaviour of its best
-    post-evaluation policy, on that post-evaluation's first initial conditions (one eager batch)."""
-    W = self.slot
+  def best_episodes(self, reps: list[Replication] | None = None) -> dict[int, list[dict]]:
+    """Per replication of ``reps`` (default all; by seed) with a post-evaluated policy: one recorded episode
+    per behaviour of its best post-evaluation policy, on that post-evaluation's first initial conditions (one
+    eager batch)."""
     x = self._empty_inputs()
     worlds = {}
-    for rep in self.reps:
+    for rep in self.reps if reps is None else reps:
       if rep.best_post.theta is None:
         continue
       x["norm_mean"][rep.index], x["norm_std"][rep.index] = rep.best_post.norm_mean, rep.best_post.norm_std
       for b in range(BEHAVIOURS):
-        w = rep.index * W + b
+        w = self.slots[rep.index].lo + b
         x["params"][w], x["behaviour"][w], x["active"][w] = rep.best_post.theta, b, 1
         x["reset_seed"][w], x["noise_seed"][w] = rep.post_reset_seed[0], rep.post_noise_seed[0]
         worlds[(rep.index, b)] = w
@@ -373,11 +403,17 @@ class Trainer:
       out.setdefault(self.reps[k].seed, []).append({"behaviour": b, "return": float(res.returns[w]), "length": int(res.lengths[w])} | traj.world(w))
     return out
 
+  def drain(self, reps: list[Replication] | None = None) -> None:
+    """``reps`` (default all) start nothing new; their running slots finish (a clean stop)."""
+    self.draining |= {r.index for r in (self.reps if reps is None else reps)}
+
+  def running_any(self, reps: list[Replication]) -> bool:
+    """Whether any of ``reps`` has a slot running or, not draining, work left."""
+    return any(self.in_flight[r.index] is not None or (r.active and r.index not in self.draining) for r in reps)
+
   @property
   def running(self) -> bool:
-    if self.draining:
-      return any(b is not None for b in self.in_flight)
-    return any(r.active for r in self.reps)
+    return self.running_any(self.reps)
 
   def run(self) -> list[Replication]:
     while self.running:
@@ -386,24 +422,49 @@ class Trainer:
 
 
 class Runner:
-  """A run's replications split into ``rollout.streams`` trainers (each its own rollout and CUDA stream),
-  advanced in turn: each trainer's next control steps are launched as soon as its last ones are read, so
-  the GPU runs the others' while the host waits for one or takes its ES steps."""
+  """One run's replications and the trainers they are in: by default ``rollout.streams`` trainers of its
+  own (each its own rollout and CUDA stream), advanced in turn — each trainer's next control steps are
+  launched as soon as its last ones are read, so the GPU runs the others' while the host waits for one or
+  takes its ES steps; or (``together``) a trainer shared with other runs."""
 
-  def __init__(self, cfg: Config, device: str):
-    groups = np.array_split(np.arange(cfg.replications), min(cfg.rollout.streams, cfg.replications))
-    self.trainers = [Trainer(cfg, device, [cfg.seed + int(k) for k in g]) for g in groups]
-    self.reps = [r for t in self.trainers for r in t.reps]
+  def __init__(self, cfg: Config, device: str, shared: tuple[Trainer, list[Replication]] | None = None):
+    if shared is None:
+      groups = np.array_split(np.arange(cfg.replications), min(cfg.rollout.streams, cfg.replications))
+      self.trainers = [Trainer(cfg, device, [cfg.seed + int(k) for k in g]) for g in groups]
+      self.reps = [r for t in self.trainers for r in t.reps]
+    else:
+      self.trainers, self.reps = [shared[0]], shared[1]
     self.nworld = sum(t.rollout.nworld for t in self.trainers)
+    self.runs = len(self.trainers[0].members)  # runs in its batch (1 unless shared)
+
+  @staticmethod
+  def together(runs: list[tuple[Config, str]]) -> list[Runner]:
+    """Runners for runs ((config, device) each) trained side by side: those on one device whose share_key
+    matches and ``rollout.share`` is on (and ``rollout.streams`` 1) share one trainer, the others get
+    their own."""
+    groups: dict[tuple, list[int]] = {}
+    for i, (cfg, device) in enumerate(runs):
+      key = (device, share_key(cfg)) if cfg.rollout.share and cfg.rollout.streams == 1 else (i,)
+      groups.setdefault(key, []).append(i)
+    runners: dict[int, Runner] = {}
+    for members in groups.values():
+      (cfg, device), *_ = (runs[i] for i in members)
+      if len(members) == 1:
+        runners[members[0]] = Runner(cfg, device)
+        continue
+      t = Trainer(cfg, device, joined=[(runs[i][0], None) for i in members[1:]])
+      for i, reps in zip(members, t.members):
+        runners[i] = Runner(runs[i][0], device, (t, reps))
+    return [runners[i] for i in range(len(runs))]
 
   @property
   def running(self) -> bool:
-    return any(t.running for t in self.trainers)
+    return any(t.running_any([r for r in self.reps if r in t.reps]) for t in self.trainers)
 
   def drain(self) -> None:
     """Start nothing new; let the running slots finish (a clean stop)."""
     for t in self.trainers:
-      t.draining = True
+      t.drain([r for r in self.reps if r in t.reps])
 
   def turn(self, record) -> None:
     """One turn of every trainer: wait for its control steps, hand the generations completed in them to
@@ -424,5 +485,5 @@ class Runner:
     return out
 
   def best_episodes(self) -> dict[int, list[dict]]:
-    """Trainer.best_episodes of every trainer, by seed."""
-    return {seed: eps for t in self.trainers for seed, eps in t.best_episodes().items()}
+    """Trainer.best_episodes of this run's replications, by seed."""
+    return {seed: eps for t in self.trainers for seed, eps in t.best_episodes([r for r in self.reps if r in t.reps]).items()}
