@@ -119,7 +119,9 @@ class RolloutConfig:
   """With ``together=true``: share one batch (one rollout, one graph, one control step's latency) with the
   sweep's other jobs on the same device whose env, physics, rollout settings, hidden units and action noise
   match — whatever their strategy or network type (standard or gated in either split) — instead of a batch of
-  its own on its own CUDA stream. Needs ``streams`` 1; results do not depend on it."""
+  its own on its own CUDA stream. Needs ``streams`` 1; results do not depend on it. The study's four Hopper
+  conditions (20 replications each) shared one batch at 1.36× the steps/s of four batches on an H100
+  (BENCHMARKS.md); on the CPU, whose cost is compute per world, it saves nothing."""
 
 
 @dataclass
@@ -151,7 +153,8 @@ class Config:
   """Multirun (``-m``) with Hydra's basic launcher: run the sweep's jobs side by side in this one process
   instead of one after another — jobs whose physics match share one batch (``rollout.share``), the others'
   trainers take turns, each on its own CUDA stream, so small jobs share the GPU (four jobs of the study's 11
-  Hopper replications, each its own batch: 2.38× the steps/s of one alone on an H100, BENCHMARKS.md).
+  Hopper replications, each its own batch: 2.38× the steps/s of one alone on an H100; the study's four
+  Hopper conditions in one batch: 1.36× their four batches; BENCHMARKS.md).
   Results are as if run apart; progress lines are prefixed ``[job N]``."""
   checkpoint_every: int = 100
   """Generations between checkpoints in the log (and one at the end, and at a wall_limit or signal stop).
