@@ -3,6 +3,7 @@ dir itself writes (CPU, same seeds); the stub holds one checkpoint per replicati
 nothing; a segment of another run is refused with the run dir untouched."""
 
 import json
+import lzma
 import shutil
 
 import pytest
@@ -159,17 +160,17 @@ def test_a_saved_state_restores_the_run_and_continues_as_its_run_dir(finished, t
   where resuming the run dir itself does."""
   st, direct = tmp_path / "state", tmp_path / "direct"
   assert carry_tool.main(["save", str(finished), str(st)]) == 0
-  assert [p.name for p in (st / "history").iterdir()] == ["0001.csv"]
+  assert [p.name for p in (st / "history").iterdir()] == ["0001.csv.xz"]
   assert state.save(str(finished), str(st)) is None  # held already: nothing written
-  assert [p.name for p in (st / "history").iterdir()] == ["0001.csv"]
+  assert [p.name for p in (st / "history").iterdir()] == ["0001.csv.xz"]
   for s in SEEDS:
     assert read(str(st / "stub" / f"seed_{s}.mcap")).checkpoints == [read(str(finished / f"seed_{s}.mcap")).checkpoints[-1]]
 
   segment = tmp_path / "segment"
   shutil.copytree(st / "stub", segment)  # what a session carries to the device
   _resume(segment, "max_generations=7")
-  assert state.save(str(segment), str(st)) == str(st / "history" / "0002.csv")
-  rows = (st / "history" / "0002.csv").read_text().splitlines()
+  assert state.save(str(segment), str(st)) == str(st / "history" / "0002.csv.xz")
+  rows = lzma.decompress((st / "history" / "0002.csv.xz").read_bytes()).decode().splitlines()
   assert rows[0].split(",") == list(state.HISTORY) and [r.split(",")[:2] for r in rows[1:]] == [[str(s), str(g)] for s in SEEDS for g in (5, 6, 7)]
 
   shutil.copytree(finished, direct)
@@ -211,7 +212,7 @@ def test_save_refuses_what_does_not_continue_and_restore_a_gap(finished, tmp_pat
   ):
     state.save(str(stub), str(st))
   assert {p.relative_to(st): p.read_bytes() for p in st.rglob("*") if p.is_file()} == before
-  (st / "history" / "0001.csv").rename(st / "history" / "0007.csv.bak")
+  (st / "history" / "0001.csv.xz").rename(st / "history" / "0007.csv.bak")
   with pytest.raises(ValueError, match=r"history of seed 1 is not generations 1–4 \(its stub's checkpoint\) but 0 rows"):
     state.restore(str(st), str(restored))
   assert not restored.exists()

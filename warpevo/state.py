@@ -5,8 +5,8 @@ are too big for that: ~250 B a generation and ~70 KB a checkpoint per replicatio
 of issue #7, 20 replications each: 40 MB of logs at 10–20% of their budgets). What its results and its
 continuation need is smaller: the stub (each replication's /run message and last checkpoint, ``carry.stub``:
 ~65 KB a replication, replaced at each save) and its generations' statistics (``HISTORY``: ~75 B a
-generation in CSV), one table per saved segment, never rewritten. ``save`` adds a trained segment to a state
-dir (``stub/``, ``history/0001.csv``, …); ``restore`` writes a run dir from it whose logs hold the /run
+generation in CSV, ~22 B in xz), one table per saved segment, never rewritten. ``save`` adds a trained segment
+to a state dir (``stub/``, ``history/0001.csv.xz``, …); ``restore`` writes a run dir from it whose logs hold the /run
 message, every generation (the tabled fields: the study's statistic in full, the others to six significant
 digits; the rest null or empty) and the last checkpoint: warpevo-report, warpevo-inspect and warpevo-replay
 read it, ``resume=`` continues it, and its logs say they were restored (metadata ``warpevo.restored``).
@@ -15,6 +15,7 @@ read it, ``resume=`` continues it, and its logs say they were restored (metadata
 from __future__ import annotations
 
 import csv
+import lzma
 import os
 import shutil
 from pathlib import Path
@@ -30,6 +31,8 @@ HISTORY = ("seed", *SCALARS, *RETURNS, "wall_total")
 INTEGERS = {"seed", "generation", "steps", "failed"}
 EXACT = {"best_post_fitness"}
 """Tabled in full: the study's statistic (the others to six significant digits)."""
+TABLE = ".csv.xz"
+"""A history table's suffix: CSV, xz-compressed (a device call carries the whole checkout, 64 MiB at most)."""
 
 
 def _cell(x, exact: bool = False) -> str:
@@ -56,7 +59,7 @@ def _generation(row: dict) -> dict:
 
 
 def _history(state_dir: Path) -> list[Path]:
-  return sorted((state_dir / "history").glob("[0-9][0-9][0-9][0-9].csv"))
+  return sorted((state_dir / "history").glob("[0-9][0-9][0-9][0-9]" + TABLE))
 
 
 def save(segment_dir: str, state_dir: str) -> str | None:
@@ -88,8 +91,8 @@ def save(segment_dir: str, state_dir: str) -> str | None:
       )
     start = dict.fromkeys(segments, 0)
   (state / "history").mkdir(parents=True, exist_ok=True)
-  table = state / "history" / f"{len(_history(state)) + 1:04d}.csv"
-  with open(str(table) + ".tmp", "w", newline="") as f:
+  table = state / "history" / f"{len(_history(state)) + 1:04d}{TABLE}"
+  with lzma.open(str(table) + ".tmp", "wt", newline="") as f:
     w = csv.writer(f, lineterminator="\n")
     w.writerow(HISTORY)
     for seed in sorted(segments):
@@ -113,7 +116,7 @@ def restore(state_dir: str, run_dir: str) -> list[str]:
   stubs = resume.load(str(state / "stub"), who="restore")
   rows: dict[int, list[dict]] = {seed: [] for seed in stubs}
   for table in _history(state):
-    with open(table, newline="") as f:
+    with lzma.open(table, "rt", newline="") as f:
       for row in csv.DictReader(f):
         rows.setdefault(int(row.pop("seed")), []).append(row)
   for seed, rec in stubs.items():
