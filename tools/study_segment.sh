@@ -6,9 +6,9 @@
 #   tools/study_segment.sh CONDITIONS STATE OUT_DIR WALL [OVERRIDE…]
 #
 # CONDITIONS: one condition a line, "<name> <warpevo-train overrides>" ('#' starts a comment), e.g. study/conditions.txt.
-# STATE: where each condition's stub is, STATE/<name>/stub (a saved study state, e.g. study, or
-# `warpevo-carry stub <last segment>/<name> STATE/<name>/stub`); a condition without one starts from scratch
-# (alone for its first generation, then with the others). Back home, `warpevo-carry merge OUT_DIR/<name> …` joins
+# STATE: where each condition starts, STATE/<name>: a saved study state's stub (STATE/<name>/stub, e.g.
+# STATE=study) or a run dir (e.g. STATE=the OUT_DIR of the call before, stubbed here); a condition with
+# neither starts from scratch (alone for its first generation, then with the others). Back home, `warpevo-carry merge OUT_DIR/<name> …` joins
 # a later segment onto the first, and `warpevo-carry save OUT_DIR/<name> STATE/<name>` adds it to the state.
 # OVERRIDEs (resumable ones, e.g. rollout.share=false) go to the side-by-side run.
 set -euo pipefail
@@ -23,6 +23,8 @@ while read -r name overrides; do
   names+=("$name")
   if [ -d "$state/$name/stub" ]; then
     cp -r "$state/$name/stub" "$work/$name"
+  elif compgen -G "$state/$name/seed_*.mcap" > /dev/null; then
+    python3 -m warpevo.tools.carry stub "$state/$name" "$work/$name" > /dev/null
   else
     # shellcheck disable=SC2086 # the overrides are words
     "${train[@]}" $overrides wall_limit=1 quiet=true hydra.run.dir="$work/$name"
