@@ -4,7 +4,10 @@ nothing; a segment of another run is refused with the run dir untouched."""
 
 import json
 import lzma
+import os
 import shutil
+import subprocess
+import sys
 
 import pytest
 
@@ -238,3 +241,31 @@ def test_segment_stats_counts_what_a_segment_added(finished, tmp_path, capsys):
     out[-1]
     == f"all 2: {(a.steps + b.steps) / 1e6:.1f}M steps in {max(a.seconds, b.seconds):.1f} s, {(a.steps + b.steps) / max(a.seconds, b.seconds) / 1e3:.1f}k steps/s"
   )
+
+
+def test_study_segment_chains_calls_into_one_run_per_condition(tmp_path):
+  """tools/study_segment.sh as a session runs it: a first call trains two conditions from scratch (one
+  shared batch), a second starts from the first's run dirs with an override passed on; merged and saved,
+  each condition holds every generation once, to the extended limit."""
+  conditions = tmp_path / "conditions.txt"
+  common = "env=hopper es.pairs=2 env.max_steps=20 device=cpu replications=2"
+  conditions.write_text(
+    f"# two conditions\na {common} strategy=paired max_generations=30\nb {common} strategy=per_behaviour network=gated max_generations=30\n"
+  )
+  script = os.path.join(os.path.dirname(carry.__file__), "..", "tools", "study_segment.sh")
+  env = os.environ | {"PATH": os.path.dirname(sys.executable) + os.pathsep + os.environ["PATH"]}
+
+  def call(state, out, *overrides):
+    p = subprocess.run(["bash", script, str(conditions), str(state), str(out), "60", *overrides], capture_output=True, text=True, env=env)
+    assert p.returncode == 0, p.stderr[-2000:]
+
+  (tmp_path / "none").mkdir()
+  call(tmp_path / "none", tmp_path / "s1")
+  call(tmp_path / "s1", tmp_path / "s2", "max_generations=45")
+  for name in ("a", "b"):
+    assert carry_tool.main(["merge", str(tmp_path / "s2" / name), str(tmp_path / "s1" / name)]) == 0
+    assert carry_tool.main(["save", str(tmp_path / "s1" / name), str(tmp_path / "state" / name)]) == 0
+    for s in SEEDS:
+      rec = read(str(tmp_path / "s1" / name / f"seed_{s}.mcap"))
+      assert [g["generation"] for g in rec.generations] == list(range(1, 46)) and rec.summary["generations"] == 45
+      assert rec.run["config"]["strategy"]["name"] == ("paired" if name == "a" else "per_behaviour")
