@@ -241,31 +241,44 @@ def test_segment_stats_counts_what_a_segment_added(finished, tmp_path, capsys):
     out[-1]
     == f"all 2: {(a.steps + b.steps) / 1e6:.1f}M steps in {max(a.seconds, b.seconds):.1f} s, {(a.steps + b.steps) / max(a.seconds, b.seconds) / 1e3:.1f}k steps/s"
   )
+  idle = tmp_path / "idle"  # a finished run's stub, not trained (as study_segment.sh copies it)
+  carry.stub(str(finished), str(idle))
+  assert segment_stats.segment(str(idle)).generations == 0 and segment_stats.main([str(idle)]) == 0
+  assert capsys.readouterr().out.splitlines() == [f"{idle}: nothing trained", "all 1: 0.0M steps in 0.0 s"]
 
 
-def test_study_segment_chains_calls_into_one_run_per_condition(tmp_path):
+def test_study_segment_chains_calls_and_keeps_going_past_a_finished_condition(tmp_path):
   """tools/study_segment.sh as a session runs it: a first call trains two conditions from scratch (one
-  shared batch), a second starts from the first's run dirs with an override passed on; merged and saved,
-  each condition holds every generation once, to the extended limit."""
+  shared batch) until one of them finishes; a second starts from the first's run dirs and trains only the
+  other, copying the finished one as it is; merged and saved, each holds every generation once. With an
+  override the finished one is tried too and refused before anything trains (exit 2, naming it); the
+  copies come out as they started."""
   conditions = tmp_path / "conditions.txt"
   common = "env=hopper es.pairs=2 env.max_steps=20 device=cpu replications=2"
-  conditions.write_text(
-    f"# two conditions\na {common} strategy=paired max_generations=30\nb {common} strategy=per_behaviour network=gated max_generations=30\n"
-  )
+  conditions.write_text(f"# two conditions\na {common} strategy=paired max_generations=2\nb {common} strategy=per_behaviour network=gated\n")
   script = os.path.join(os.path.dirname(carry.__file__), "..", "tools", "study_segment.sh")
   env = os.environ | {"PATH": os.path.dirname(sys.executable) + os.pathsep + os.environ["PATH"]}
 
-  def call(state, out, *overrides):
-    p = subprocess.run(["bash", script, str(conditions), str(state), str(out), "60", *overrides], capture_output=True, text=True, env=env)
-    assert p.returncode == 0, p.stderr[-2000:]
+  def call(state, out, wall, *overrides):
+    return subprocess.run(
+      ["bash", script, str(conditions), str(tmp_path / state), str(tmp_path / out), str(wall), *overrides], capture_output=True, text=True, env=env
+    )
+
+  def generations(d, name):
+    return [[g["generation"] for g in read(str(tmp_path / d / name / f"seed_{s}.mcap")).generations] for s in SEEDS]
 
   (tmp_path / "none").mkdir()
-  call(tmp_path / "none", tmp_path / "s1")
-  call(tmp_path / "s1", tmp_path / "s2", "max_generations=45")
+  assert call("none", "s1", 3).returncode == 0
+  first = generations("s1", "b")
+  second = call("s1", "s2", 2)
+  assert second.returncode == 0 and "a: finished, not trained" in second.stdout, second.stderr[-2000:]
+  assert generations("s2", "a") == [[], []]
   for name in ("a", "b"):
     assert carry_tool.main(["merge", str(tmp_path / "s2" / name), str(tmp_path / "s1" / name)]) == 0
     assert carry_tool.main(["save", str(tmp_path / "s1" / name), str(tmp_path / "state" / name)]) == 0
-    for s in SEEDS:
-      rec = read(str(tmp_path / "s1" / name / f"seed_{s}.mcap"))
-      assert [g["generation"] for g in rec.generations] == list(range(1, 46)) and rec.summary["generations"] == 45
-      assert rec.run["config"]["strategy"]["name"] == ("paired" if name == "a" else "per_behaviour")
+  assert generations("s1", "a") == [[1, 2], [1, 2]]
+  merged = generations("s1", "b")
+  assert all(m == list(range(1, len(m) + 1)) and len(m) > len(f) for m, f in zip(merged, first))
+  third = call("s1", "s3", 2, "rollout.share=false")
+  assert third.returncode == 2 and "/a': the run already finished" in third.stderr, third.stderr[-2000:]
+  assert generations("s3", "a") == generations("s3", "b") == [[], []]

@@ -1,7 +1,8 @@
 """``python -m warpevo.tools.segment_stats DIR…``: what each run dir trained in its last segment — a run dir
 resumed from a stub (``warpevo-carry stub``) or trained from scratch — as one line: the steps its replications
 added, the training seconds (the most any one of them added), steps per training second, seconds per
-generation (each replication's) and the mean episode length over each replication's last 20 generations.
+generation (each replication's) and the mean episode length over each replication's last 20 generations —
+of the replications that trained in it ("nothing trained" when none did: a finished condition's stub).
 BENCHMARKS.md's table of the study's Hopper conditions side by side is its output for each device call.
 """
 
@@ -26,6 +27,8 @@ class Segment:
   length: float
 
   def line(self, name: str) -> str:
+    if not self.generations:
+      return f"{name}: nothing trained"
     return (
       f"{name}: {self.steps / 1e6:.2f}M steps in {self.seconds:.1f} s, {self.steps / self.seconds / 1e3:.1f}k steps/s, "
       f"{self.seconds * self.replications / self.generations:.3f} s/gen, length {self.length:.0f}"
@@ -44,12 +47,13 @@ def start(rec: RunRecord) -> tuple[int, float, int]:
 def segment(run_dir: str) -> Segment:
   recs = list(resume.load(run_dir, who="segment_stats").values())
   steps, seconds, gens = 0, 0.0, 0
-  for rec in recs:
+  trained = [rec for rec in recs if rec.generations]  # a replication at its budget before the segment adds none
+  for rec in trained:
     s0, w0, g0 = start(rec)
     last = rec.generations[-1]
     steps, seconds, gens = steps + last["steps"] - s0, max(seconds, last["wall"]["total"] - w0), gens + last["generation"] - g0
-  length = float(np.mean([np.mean([g["length_mean"] for g in rec.generations[-20:]]) for rec in recs]))
-  return Segment(steps, seconds, gens, len(recs), length)
+  length = float(np.mean([np.mean([g["length_mean"] for g in rec.generations[-20:]]) for rec in trained])) if trained else 0.0
+  return Segment(steps, seconds, gens, len(trained), length)
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -64,7 +68,8 @@ def main(argv: list[str] | None = None) -> int:
   for d, s in segs.items():
     print(s.line(d))
   total, longest = sum(s.steps for s in segs.values()), max(s.seconds for s in segs.values())
-  print(f"all {len(segs)}: {total / 1e6:.1f}M steps in {longest:.1f} s, {total / longest / 1e3:.1f}k steps/s")
+  pace = f", {total / longest / 1e3:.1f}k steps/s" if longest > 0 else ""
+  print(f"all {len(segs)}: {total / 1e6:.1f}M steps in {longest:.1f} s{pace}")
   return 0
 
 
