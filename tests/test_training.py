@@ -73,6 +73,31 @@ def test_replications_advance_at_their_own_pace():
     np.testing.assert_array_equal(t.reps[k].es.theta, solo.reps[0].es.theta)
 
 
+def test_a_replication_done_at_resume_gets_a_narrow_slot_and_the_others_end_as_they_would():
+  """Resumed with one replication already at its limit (nothing pending), the batch is built after the
+  restore and gives that one BEHAVIOURS worlds instead of a generation's; the others end exactly as
+  uninterrupted, and its best policy's episodes still come out."""
+  from warpevo import checkpoint
+
+  cfg = small(replications=3, seed=5)
+  ref = Trainer(dataclasses.replace(cfg, max_generations=4), "cpu")
+  history(ref)
+  early = Trainer(dataclasses.replace(cfg, max_generations=2), "cpu")
+  history(early)
+  t = Trainer(dataclasses.replace(cfg, max_generations=4), "cpu")
+  for rep, src in zip(t.reps, (early.reps[0], ref.reps[1], early.reps[2])):  # seed 6 already at generation 4
+    checkpoint.restore(rep, checkpoint.to_message(src))
+    rep.training = not rep.out_of_budget()
+  assert [r.active for r in t.reps] == [True, False, True]
+  full = ref.slots[0].hi - ref.slots[0].lo
+  assert t.rollout.nworld == 2 * full + 2 and [s.hi - s.lo for s in t.slots] == [full, 2, full]
+  history(t)
+  for a, b in zip(t.reps, ref.reps):
+    np.testing.assert_array_equal(a.es.theta, b.es.theta)
+    assert a.summary() | {"wall_time": 0} == b.summary() | {"wall_time": 0}
+  assert sorted(t.best_episodes()) == [5, 6, 7] and [e["behaviour"] for e in t.best_episodes()[6]] == [0, 1]
+
+
 def test_overlap_launches_ahead_without_changing_results():
   """rollout.overlap: the next control steps are launched before the finished slots' ES steps, so a refilled
   slot starts one check later — more control steps in all, the same generations for every replication.
@@ -137,9 +162,8 @@ def test_runs_together_share_a_batch_only_when_their_physics_match():
   assert [x.trainers[0] is shared for x in r] == [True, True, True, False, False, False, False]
   assert [x.runs for x in r] == [3, 3, 3, 1, 1, 1, 1] and len(r[6].trainers) == 2
   assert [len(x.reps) for x in r] == [2] * 7 and all(rep in shared.reps for x in r[:3] for rep in x.reps)
+  assert shared.rollout.nworld == 80 and shared.rollout.ngated.numpy().tolist() == [0, 0, 25, 25, 16, 16]
   assert [s.hi - s.lo for s in shared.slots] == [11, 11, 18, 18, 11, 11]  # 7 individuals × 1 or 2 episodes + 4
-  assert shared.rollout.ngated.numpy().tolist() == [0, 0, 25, 25, 16, 16]
-  assert shared.rollout.nworld == 80 and shared.slots[-1].hi == 80
   with pytest.raises(ValueError, match="must match its physics"):
     Trainer(base, "cpu", joined=[(runs[3][0], None)])
 

@@ -166,7 +166,9 @@ class Trainer:
   """Builds one rollout for the replications of ``cfg`` (seeds: ``seeds``, default seed … seed +
   replications − 1) and of the runs ``joined`` to it ((config, seeds or None) each; their share_key must
   match cfg's), and runs them to their budgets. ``cfg`` stands for what they share (share_key); all else is
-  each replication's own (``Replication.cfg``)."""
+  each replication's own (``Replication.cfg``). The rollout is built on first use (``rollout``), after a
+  resume has restored the replications: one already done gets a slot of BEHAVIOURS worlds, for its best
+  policy's episodes at the end, not a generation's."""
 
   def __init__(self, cfg: Config, device: str, seeds: list[int] | None = None, joined: list[tuple[Config, list[int] | None]] | None = None):
     self.cfg = cfg
@@ -183,21 +185,36 @@ class Trainer:
       self.reps += reps
     self.seeds = [r.seed for r in self.reps]
     self.R = len(self.reps)
-    self.slots: list[Slot] = []
-    for rep in self.reps:
-      lo = self.slots[-1].hi if self.slots else 0
-      self.slots.append(Slot(lo, lo + rep.ntrain, lo + rep.ntrain + rep.cfg.strategy.post_episodes))
-    ngated = np.array([r.net.ngated for r in self.reps])
-    self.rollout = Rollout(self.env, cfg.env, cfg.physics, self.net, self.slots[-1].hi, device, cfg.rollout, ngroup=self.R, group_ngated=ngated)
+    self.device = device
+    self._rollout: Rollout | None = None
+    self.slots: list[Slot] = []  # set with the rollout
+    self.x: dict[str, np.ndarray] = {}  # the slots' inputs, set with the rollout
     # Host seconds per phase of step(), summed: ES ask + batch inputs, the rollout, ES tell + statistics.
     self.wall = {"prepare": 0.0, "evaluate": 0.0, "consume": 0.0}
-    self.x = self._empty_inputs()  # the slots' inputs
     self.in_flight: list[Batch | None] = [None] * self.R  # what each slot is running
     self.slot_started = [0.0] * self.R  # host clock at each slot's start
     self.launched = False  # control steps launched and not yet waited for
-    overlap = cfg.rollout.overlap
-    self.overlap = self.rollout.stream is not None if overlap is None else overlap
     self.draining: set[int] = set()  # replications (by index) that start nothing new: a clean stop
+
+  @property
+  def rollout(self) -> Rollout:
+    """The batch: each replication's slot (``slots``) as wide as its generation and post-evaluation, or,
+    for one not active when it is built, BEHAVIOURS worlds."""
+    if self._rollout is None:
+      for rep in self.reps:
+        lo = self.slots[-1].hi if self.slots else 0
+        mid = lo + (rep.ntrain if rep.active else BEHAVIOURS)
+        self.slots.append(Slot(lo, mid, mid + (rep.cfg.strategy.post_episodes if rep.active else 0)))
+      ngated = np.array([r.net.ngated for r in self.reps])
+      cfg = self.cfg
+      self._rollout = Rollout(self.env, cfg.env, cfg.physics, self.net, self.slots[-1].hi, self.device, cfg.rollout, ngroup=self.R, group_ngated=ngated)
+      self.x = self._empty_inputs()
+    return self._rollout
+
+  @property
+  def overlap(self) -> bool:
+    """``rollout.overlap``, null meaning on for CUDA (a rollout with a stream)."""
+    return self.rollout.stream is not None if self.cfg.rollout.overlap is None else self.cfg.rollout.overlap
 
   # -- one generation ------------------------------------------------------------------------------
   def _prepare(self, rep: Replication) -> Batch:
@@ -317,6 +334,7 @@ class Trainer:
     is free (but none draining) and, unless ``end`` already did, launches the next ``check_every`` control
     steps without waiting for them; returns whether any slot is running."""
     t0 = time.perf_counter()
+    rollout = self.rollout
     fresh = [r for r in self.reps if r.active and self.in_flight[r.index] is None and r.index not in self.draining]
     for rep in fresh:
       b = self._prepare(rep)
@@ -326,14 +344,14 @@ class Trainer:
     if fresh:
       slots = [slice(self.slots[rep.index].lo, self.slots[rep.index].hi) for rep in fresh]
       self._upload(self.x, slots)
-      starting = np.zeros(self.rollout.nworld, bool)
+      starting = np.zeros(rollout.nworld, bool)
       for rep, worlds in zip(fresh, slots):
         starting[worlds] = True
         self.slot_started[rep.index] = t1
-      self.rollout.start(starting)
+      rollout.start(starting)
     busy = any(b is not None for b in self.in_flight)
     if busy and not self.launched:
-      self.rollout.launch()
+      rollout.launch()
       self.launched = True
     self.wall["prepare"] += t1 - t0
     self.wall["evaluate"] += time.perf_counter() - t1
@@ -383,7 +401,7 @@ class Trainer:
     """Per replication of ``reps`` (default all; by seed) with a post-evaluated policy: one recorded episode
     per behaviour of its best post-evaluation policy, on that post-evaluation's first initial conditions (one
     eager batch)."""
-    x = self._empty_inputs()
+    x = self._empty_inputs()  # (builds the rollout and its slots if nothing started yet)
     worlds = {}
     for rep in self.reps if reps is None else reps:
       if rep.best_post.theta is None:
@@ -434,8 +452,12 @@ class Runner:
       self.reps = [r for t in self.trainers for r in t.reps]
     else:
       self.trainers, self.reps = [shared[0]], shared[1]
-    self.nworld = sum(t.rollout.nworld for t in self.trainers)
     self.runs = len(self.trainers[0].members)  # runs in its batch (1 unless shared)
+
+  @property
+  def nworld(self) -> int:
+    """Worlds in its trainers' batches (built on this first use)."""
+    return sum(t.rollout.nworld for t in self.trainers)
 
   @staticmethod
   def together(runs: list[tuple[Config, str]]) -> list[Runner]:
