@@ -154,8 +154,9 @@ def test_progress_eta_is_the_slowest_replications():
 
 def test_together_notes_a_failed_job_and_finishes_the_others(tmp_path, monkeypatch, capsys):
   """A together job that raises while training (its trainer, or logging its generations), while being
-  built, or while finishing, gets its error.txt and a FAILED_JOBS line and starts nothing new; the other
-  jobs train on and finish, and a job that failed before finishing is not finished."""
+  built or readied, or while finishing, gets its error.txt and a FAILED_JOBS line and starts nothing new;
+  the other jobs train on and finish, and a job that failed before finishing is not finished. Every job is
+  built (restored) before any is readied: a shared batch is built knowing every run's done replications."""
   from warpevo import train, trainer
 
   class FakeTrainer:
@@ -185,6 +186,12 @@ def test_together_notes_a_failed_job_and_finishes_the_others(tmp_path, monkeypat
         raise ValueError("cannot build")
       self.job, self.runner, self.finished = job, runner, False
       built.append(self)
+      events.append(("built", job))
+
+    def ready(self):
+      events.append(("ready", self.job))
+      if self.job == 5:
+        raise MemoryError("no room for the batch")
 
     def record(self, done):
       assert done == [(self.runner.rep, {})]
@@ -200,21 +207,28 @@ def test_together_notes_a_failed_job_and_finishes_the_others(tmp_path, monkeypat
         raise ValueError("cannot finish")
       self.finished = True
 
-  runners, built = [FakeRunner(n) for n in range(5)], []
+  runners, built, events = [FakeRunner(n) for n in range(6)], [], []
   monkeypatch.setattr(trainer.Runner, "together", staticmethod(lambda runs: runners))
   monkeypatch.setattr(train, "Job", FakeJob)
   monkeypatch.setattr(train, "FAILED_JOBS", [])
-  for n in range(5):
+  for n in range(6):
     (tmp_path / str(n)).mkdir()
-  monkeypatch.setattr(train, "TOGETHER", [(None, "cpu", str(tmp_path / str(n)), None, n, tmp_path / str(n) / "error.txt", f"seed={n}") for n in range(5)])
+  monkeypatch.setattr(train, "TOGETHER", [(None, "cpu", str(tmp_path / str(n)), None, n, tmp_path / str(n) / "error.txt", f"seed={n}") for n in range(6)])
   train._run_together()
-  errors = {0: "RuntimeError: job 0 broke", 2: "ValueError: cannot finish", 3: "ValueError: cannot build", 4: "OSError: disk full"}
-  assert [r.trainers[0].turns for r in runners] == [2, 3, 3, 0, 1]
-  assert [r.trainers[0].drained for r in runners] == [True, False, False, True, True]
-  assert [(j.job, j.finished) for j in built] == [(0, False), (1, True), (2, False), (4, False)]
-  for n in range(5):
+  errors = {
+    0: "RuntimeError: job 0 broke",
+    2: "ValueError: cannot finish",
+    3: "ValueError: cannot build",
+    4: "OSError: disk full",
+    5: "MemoryError: no room for the batch",
+  }
+  assert [r.trainers[0].turns for r in runners] == [2, 3, 3, 0, 1, 0]
+  assert [r.trainers[0].drained for r in runners] == [True, False, False, True, True, True]
+  assert [(j.job, j.finished) for j in built] == [(0, False), (1, True), (2, False), (4, False), (5, False)]
+  assert events == [("built", n) for n in (0, 1, 2, 4, 5)] + [("ready", n) for n in (0, 1, 2, 4, 5)]
+  for n in range(6):
     f = tmp_path / str(n) / "error.txt"
     assert (f.read_text() if f.exists() else None) == (errors[n] + "\n" if n in errors else None)
-  assert train.FAILED_JOBS == [f"job {n} ({tmp_path / str(n)}): {errors[n]}" for n in (3, 4, 0, 2)]
+  assert train.FAILED_JOBS == [f"job {n} ({tmp_path / str(n)}): {errors[n]}" for n in (3, 5, 4, 0, 2)]
   assert "warpevo-train: job 0 (seed=0) failed: RuntimeError: job 0 broke" in capsys.readouterr().err
   assert train.TOGETHER == []

@@ -206,3 +206,43 @@ def test_signal_stops_a_sweep_and_starts_no_further_job(tmp_path):
   assert "job 1 (" in err and "not started: SIGTERM received" in err
   assert not list((sweep / "1").glob("seed_*.mcap")) and not (sweep / "0" / "summary.json").exists()
   assert all(r.checkpoints for r in resume.load(str(sweep / "0")).values())
+
+
+def test_a_stop_after_a_replication_is_done_resumes_it_done(tmp_path):
+  """Replications reaching the step budget at different generations: stopped (as by a wall limit) after one
+  has finished and run its last post-evaluation, the run checkpoints that too, so the resume finds it done —
+  a narrow slot, nothing re-run — and ends as the run uninterrupted."""
+  from hydra import compose, initialize_config_dir
+  from omegaconf import OmegaConf
+
+  from warpevo.cli import CONF_DIR
+  from warpevo.config import register
+  from warpevo.train import Job, drive
+
+  register()
+  args = ["replications=3", "es.pairs=2", "env.max_steps=25", "budget_steps=3000", "checkpoint_every=100", "device=cpu", "quiet=true"]
+  with initialize_config_dir(config_dir=CONF_DIR, version_base="1.3"):
+    cfg = OmegaConf.to_object(compose("config", args))
+  run(cfg, str(tmp_path / "full"))
+  j = Job(cfg, str(tmp_path / "cut"))
+  j.ready()
+  reps = j.runner.reps
+  while not any(not r.active for r in reps):  # until one is done, its last post-evaluation included
+    j.runner.turn(j.record)
+  assert any(r.active for r in reps), "all ended together: pick another budget"
+  done = [r.seed for r in reps if not r.active]
+  j.stop("test stop")
+  drive([j])
+  assert j.finish() and not (tmp_path / "cut" / "summary.json").exists()
+  records = resume.load(str(tmp_path / "cut"))
+  resumed = Job(resume.resolve(records, [], False), str(tmp_path / "cut"), records)
+  resumed.ready()
+  t = resumed.runner.trainers[0]
+  assert [r.seed for r in t.reps if not r.active] == done
+  assert [s.hi - s.lo for s, r in zip(t.slots, t.reps) if r.seed in done] == [2] * len(done)
+  drive([resumed])
+  resumed.finish()
+  want, got = (json.loads((tmp_path / d / "summary.json").read_text())["replications"] for d in ("full", "cut"))
+  for a, b in zip(want, got):
+    a.pop("wall_time"), b.pop("wall_time")
+  assert want == got

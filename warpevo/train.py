@@ -142,13 +142,14 @@ def run(cfg: Config, out_dir: str, records: dict | None = None, job: int = 0) ->
   """Trains cfg.replications replications into out_dir; returns their summaries. With ``records`` (the
   run's logs by seed, see warpevo.resume), continues each replication from its last checkpoint."""
   j = Job(cfg, out_dir, records, job)
+  j.ready()
   drive([j])
   return j.finish()
 
 
 class Job:
-  """One run in training: its runner (trainers), logs, checkpoints and progress line. ``drive`` advances
-  it; ``finish`` writes its ending."""
+  """One run in training: its runner (trainers), logs, checkpoints and progress line. ``ready`` builds its
+  batch, ``drive`` advances it, ``finish`` writes its ending."""
 
   def __init__(self, cfg: Config, out_dir: str, records: dict | None = None, job: int = 0, label: str = "", runner=None):
     """``runner``: its replications, built for it (``Runner.together``); by default a Runner of its own."""
@@ -156,9 +157,9 @@ class Job:
     from .trainer import Runner
 
     validate(cfg)
-    self.cfg, self.out_dir, self.job, self.label = cfg, out_dir, job, label
+    self.cfg, self.out_dir, self.job, self.label, self.resumed = cfg, out_dir, job, label, records is not None
     self.stop_reason: str | None = None  # why it drains, once it does: the wall limit or a signal
-    device = resolve(cfg.device, job)
+    self.device = device = resolve(cfg.device, job)
     os.makedirs(out_dir, exist_ok=True)
     if records is not None and os.path.exists(os.path.join(out_dir, "summary.json")):
       os.remove(os.path.join(out_dir, "summary.json"))  # an extended run: its old summary no longer holds
@@ -192,20 +193,30 @@ class Job:
         logs[rep.seed].metadata("warpevo.resume", {"from_generation": rep.generation, "budget_steps": cfg.budget_steps, "max_generations": cfg.max_generations})
       logs[rep.seed].metadata("warpevo", info)
       logs[rep.seed].flush()
-    if not cfg.quiet:
-      resumed = "" if records is None else f", resumed at generation {min(r.generation for r in runner.reps)}"
-      streams = "" if cfg.rollout.streams == 1 else f" in {len(runner.trainers)} streams"
-      streams += "" if runner.runs == 1 else f" shared by {runner.runs} runs"
-      print(
-        f"{label}warpevo: {cfg.env.name} {cfg.network.type} {cfg.strategy.name} × {cfg.replications} on {info['device_name']} ({device}), {runner.nworld} worlds{streams} → {out_dir}{resumed}",
-        flush=True,
-      )
     # Replications keep their own pace, so a step completes the generations of some of them: one progress
     # line each time the slowest replication still training completes one, from every replication's latest.
     self.latest: dict[int, tuple] = {}
     self.shown: float = 0.0
-    self.checkpointed = {rep.seed: rep.generation if records is not None else -1 for rep in runner.reps}
+    self.checkpointed = {rep.seed: _progress_mark(rep) if records is not None else (-1, -1) for rep in runner.reps}
     self.frac0 = {r.seed: done_fraction(r.steps, r.generation, cfg.budget_steps, cfg.max_generations) for r in runner.reps}
+    self.training_started = 0.0  # set by ready
+
+  def ready(self) -> None:
+    """Builds its batches — after every run that shares them has restored its replications, so that those
+    already done get narrow slots (warpevo.trainer.Trainer.rollout) — prints its header and starts its
+    training clocks (the build is not training time)."""
+    cfg, runner = self.cfg, self.runner
+    nworld = runner.nworld
+    for rep in runner.reps:
+      rep.started = time.perf_counter() - rep.wall_time
+    if not cfg.quiet:
+      resumed = f", resumed at generation {min(r.generation for r in runner.reps)}" if self.resumed else ""
+      streams = "" if cfg.rollout.streams == 1 else f" in {len(runner.trainers)} streams"
+      streams += "" if runner.runs == 1 else f" shared by {runner.runs} runs"
+      print(
+        f"{self.label}warpevo: {cfg.env.name} {cfg.network.type} {cfg.strategy.name} × {cfg.replications} on {self.info['device_name']} ({self.device}), {nworld} worlds{streams} → {self.out_dir}{resumed}",
+        flush=True,
+      )
     self.training_started = time.perf_counter()
 
   @property
@@ -229,7 +240,7 @@ class Job:
       log.write("/generation", stats)
       if rep.generation % cfg.checkpoint_every == 0 or not rep.training:
         log.write("/checkpoint", checkpoint.to_message(rep))
-        self.checkpointed[rep.seed] = rep.generation
+        self.checkpointed[rep.seed] = _progress_mark(rep)
       log.flush()
     slowest = min((r.generation for r in reps if r.training), default=None)
     if done and not cfg.quiet and (slowest is None or slowest > self.shown):
@@ -313,12 +324,20 @@ def drive(jobs: list[Job], on_error=None) -> None:
       live.remove(j)
 
 
-def _stop_unfinished(reps: list, logs: dict, checkpointed: dict[int, int], reason: str, quiet: bool, out_dir: str) -> list[dict]:
-  """The wall limit was reached or a signal came: checkpoint every replication at the generation it
-  completed last, close the logs and leave the run unfinished (no summary.json) for resume=RUN_DIR. A
-  signal's stop is said also in quiet mode (on stderr) and makes the process exit 128 + signal (see main)."""
+def _progress_mark(rep) -> tuple[int, int]:
+  """What a checkpoint of rep holds that can change: its generations and its post-evaluations (the last one
+  runs after the last generation)."""
+  return rep.generation, rep.post_evaluations
+
+
+def _stop_unfinished(reps: list, logs: dict, checkpointed: dict[int, tuple[int, int]], reason: str, quiet: bool, out_dir: str) -> list[dict]:
+  """The wall limit was reached or a signal came: checkpoint every replication whose state moved since its
+  last checkpoint — a generation completed, or a done replication's last post-evaluation, so that a resume
+  finds it done (a narrow slot) — close the logs and leave the run unfinished (no summary.json) for
+  resume=RUN_DIR. A signal's stop is said also in quiet mode (on stderr) and makes the process exit 128 +
+  signal (see main)."""
   for rep in reps:
-    if checkpointed[rep.seed] != rep.generation:
+    if checkpointed[rep.seed] != _progress_mark(rep):
       logs[rep.seed].write("/checkpoint", checkpoint.to_message(rep))
     logs[rep.seed].close()
   gens = [rep.generation for rep in reps]
@@ -423,7 +442,13 @@ def _run_together() -> None:
     except Exception as e:
       runner.drain()  # its replications may share a batch with the others': they must not train unlogged
       noted(job, f, name, e)
-  drive(list(entries), on_error=failed)
+  for j in list(entries):  # once all are restored: a shared batch is built knowing every run's done replications
+    try:
+      j.ready()
+    except Exception as e:
+      j.runner.drain()
+      failed(j, e)
+  drive([j for j in entries if j not in dropped], on_error=failed)
   for j in entries:
     if j not in dropped:
       try:
