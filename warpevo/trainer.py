@@ -449,9 +449,10 @@ class Runner:
     if shared is None:
       groups = np.array_split(np.arange(cfg.replications), min(cfg.rollout.streams, cfg.replications))
       self.trainers = [Trainer(cfg, device, [cfg.seed + int(k) for k in g]) for g in groups]
-      self.reps = [r for t in self.trainers for r in t.reps]
+      self.own = [t.reps for t in self.trainers]  # its replications in each of its trainers
     else:
-      self.trainers, self.reps = [shared[0]], shared[1]
+      self.trainers, self.own = [shared[0]], [shared[1]]
+    self.reps = [r for reps in self.own for r in reps]
     self.runs = len(self.trainers[0].members)  # runs in its batch (1 unless shared)
 
   @property
@@ -481,12 +482,12 @@ class Runner:
 
   @property
   def running(self) -> bool:
-    return any(t.running_any([r for r in self.reps if r in t.reps]) for t in self.trainers)
+    return any(t.running_any(reps) for t, reps in zip(self.trainers, self.own))
 
   def drain(self) -> None:
     """Start nothing new; let the running slots finish (a clean stop)."""
-    for t in self.trainers:
-      t.drain([r for r in self.reps if r in t.reps])
+    for t, reps in zip(self.trainers, self.own):
+      t.drain(reps)
 
   def turn(self, record) -> None:
     """One turn of every trainer: wait for its control steps, hand the generations completed in them to
@@ -508,4 +509,4 @@ class Runner:
 
   def best_episodes(self) -> dict[int, list[dict]]:
     """Trainer.best_episodes of this run's replications, by seed."""
-    return {seed: eps for t in self.trainers for seed, eps in t.best_episodes([r for r in self.reps if r in t.reps]).items()}
+    return {seed: eps for t, reps in zip(self.trainers, self.own) for seed, eps in t.best_episodes(reps).items()}
