@@ -221,7 +221,7 @@ def test_report_compares_the_returns_by_behaviour():
   def rec(b1, b2):
     return RunRecord(path="x", generations=[{"returns_by_behaviour": [b1 + 1.0, b2]}, {"returns_by_behaviour": [b1 - 1.0, b2]}])
 
-  a, b = ("hopper", "gated", "paired"), ("hopper", "standard", "paired")
+  a, b = ("hopper", "gated", "paired", ""), ("hopper", "standard", "paired", "")
   groups = {a: [rec(10, 5.0), rec(20, 7.0), rec(30, 9.0)], b: [rec(1, 4.0), rec(2, float("nan")), rec(3, 6.0)]}
   lines = report.behaviour_tables(groups, [(a, b)], 2)
   assert "| hopper | gated | paired | 3 | 20.0 (10.0–30.0) | 7.0 (5.0–9.0) |" in lines
@@ -241,6 +241,33 @@ def test_report_compares_the_returns_by_behaviour():
   lines = report.behaviour_tables(groups, [(a, b)], 2)
   assert "| hopper | standard | paired | 1 | 1.0 (1.0–1.0) | — |" in lines
   assert "| hopper / gated / paired | hopper / standard / paired | 2 | — | — | — |" in lines
+
+
+def test_report_splits_a_condition_by_a_setting_that_changes_results():
+  """Replications of one env, network and strategy that differ in a setting that changes results (here
+  physics.iterations) are two conditions, named by it and compared; seeds and resumable settings (the wall
+  limit) do not split them, and a split condition is not matched with the paper's numbers."""
+  from warpevo.log.reader import RunRecord
+
+  def rec(seed, iterations, wall, fitness):
+    config = {
+      "seed": seed,
+      "wall_limit": wall,
+      "env": {"name": "hopper"},
+      "physics": {"iterations": iterations, "substeps": 4},
+      "network": {"type": "standard", "split": "paper"},
+      "strategy": {"name": "paired"},
+    }
+    gens = [{"generation": 1, "steps": 100, "best_post_fitness": fitness, "returns_by_behaviour": [fitness, 1.0]}]
+    return RunRecord(path=f"s{seed}", run={"seed": seed, "config": config}, generations=gens)
+
+  groups = report.group([rec(1, 10, 60, 5.0), rec(2, 10, 90, 6.0), rec(1, 3, 60, 1.0), rec(2, 3, None, 2.0)])
+  a, b = ("hopper", "standard", "paired", "physics.iterations=10"), ("hopper", "standard", "paired", "physics.iterations=3")
+  assert list(groups) == [a, b] and [r.path for r in groups[a]] == ["s1", "s2"]
+  text = report.markdown(groups, [], 1)
+  assert "| hopper | standard | paired (physics.iterations=10) | 2 | 5.50 | 0.50 | 5.50 | 5.00 | 6.00 | — |" in text
+  assert "| hopper / standard / paired / physics.iterations=10 | hopper / standard / paired / physics.iterations=3 | 4.0 | " in text
+  assert list(report.group([rec(1, 10, 60, 5.0), rec(2, 10, None, 6.0)])) == [("hopper", "standard", "paired", "")]
 
 
 def test_report_at_steps_compares_the_replications_as_they_stood_then(tmp_path):

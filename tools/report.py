@@ -1,7 +1,8 @@
 """``warpevo-report DIR…``: the study's table, statistics and figures from run directories.
 
 Finds every ``seed_*.mcap`` under the given directories (a run dir, a multirun dir, or several), groups the
-replications by condition (env, network, strategy), and writes into ``--out`` (default ``DIR/report``):
+replications by condition (env, network, strategy, and any other setting that changes results and differs between
+replications of the same env, network and strategy, e.g. ``physics.iterations=3``), and writes into ``--out`` (default ``DIR/report``):
 ``report.md`` (per condition n, mean, population sd, median of best post-evaluation fitness, the paper's
 numbers where the condition matches, Mann–Whitney U, p and rank-biserial effect size between conditions
 of the same env; the same for the training return per commanded behaviour over each replication's last
@@ -23,6 +24,7 @@ from __future__ import annotations
 import argparse
 import dataclasses
 import os
+import re
 import sys
 import warnings
 from collections import defaultdict
@@ -32,24 +34,54 @@ import numpy as np
 
 from warpevo.envs import BEHAVIOURS
 from warpevo.log.reader import RunRecord, read
+from warpevo.resume import RESUMABLE, flat
 from warpevo.stats import PAPER, Summary, compare, fisher
 
+# Settings that name a condition in its first three fields, or cannot change results (resume's RESUMABLE).
+NOT_VARIANTS = RESUMABLE | {"seed", "replications", "env.name", "network.type", "network.split", "strategy.name"}
 
-def condition(rec: RunRecord) -> tuple[str, str, str]:
+
+def condition(rec: RunRecord) -> tuple[str, str, str, str]:
+  """(env, network, strategy, variant): the variant is empty until collect sets it."""
   c = rec.config
   net = c["network"]["type"] + (f"-{c['network']['split']}" if c["network"]["type"] == "gated" and c["network"]["split"] != "paper" else "")
-  return (c["env"]["name"], net, c["strategy"]["name"])
+  return (c["env"]["name"], net, c["strategy"]["name"], "")
+
+
+def label(key: tuple) -> str:
+  """A condition in text: ``hopper / standard / paired`` (`` / physics.iterations=3`` with a variant)."""
+  return " / ".join(k for k in key if k)
+
+
+def cells(key: tuple) -> str:
+  """A condition's env, network and strategy table cells, its variant beside the strategy."""
+  return f"{key[0]} | {key[1]} | {key[2]}" + (f" ({key[3]})" if key[3] else "")
 
 
 def collect(dirs: list[str]) -> dict[tuple, list[RunRecord]]:
-  groups: dict[tuple, list[RunRecord]] = defaultdict(list)
+  """The replications under ``dirs`` (those with a post-evaluation), by condition (``group``)."""
+  recs = []
   for d in dirs:
-    paths = [Path(d)] if Path(d).is_file() else sorted(Path(d).rglob("seed_*.mcap"))
-    for p in paths:
+    for p in [Path(d)] if Path(d).is_file() else sorted(Path(d).rglob("seed_*.mcap")):
       rec = read(str(p))
       if rec.run is not None and rec.best_post_fitness is not None:
-        groups[condition(rec)].append(rec)
-  return dict(sorted(groups.items()))
+        recs.append(rec)
+  return group(recs)
+
+
+def group(recs: list[RunRecord]) -> dict[tuple, list[RunRecord]]:
+  """The replications by condition. Those of one env, network and strategy that differ in another setting
+  that changes results (say ``physics.iterations``) are split by it: the variant names each one's values."""
+  groups: dict[tuple, list[RunRecord]] = defaultdict(list)
+  for rec in recs:
+    groups[condition(rec)].append(rec)
+  split: dict[tuple, list[RunRecord]] = defaultdict(list)
+  for key, same in groups.items():
+    flats = [flat(r.config) for r in same]
+    varying = sorted(k for k in set().union(*flats) - NOT_VARIANTS if len({repr(f.get(k)) for f in flats}) > 1)
+    for rec, f in zip(same, flats):
+      split[key[:3] + (", ".join(f"{k}={f.get(k)}" for k in varying),)].append(rec)
+  return dict(sorted(split.items()))
 
 
 def at_steps(rec: RunRecord, steps: int) -> RunRecord | None:
@@ -94,7 +126,7 @@ def figures(groups: dict, out: Path) -> list[str]:
       if key[0] != env:
         continue
       grid, mean, sd = band(recs)
-      (line,) = ax.plot(grid / 1e6, mean, label=f"{key[1]} / {key[2]} (n={len(recs)})")
+      (line,) = ax.plot(grid / 1e6, mean, label=f"{label(key[1:])} (n={len(recs)})")
       ax.fill_between(grid / 1e6, mean - sd, mean + sd, color=line.get_color(), alpha=0.2)
     ax.set_title(env)
     ax.set_xlabel("steps (millions)")
@@ -106,7 +138,7 @@ def figures(groups: dict, out: Path) -> list[str]:
   names.append("curves.png")
   fig, ax = plt.subplots(figsize=(max(4, 1.6 * len(groups)), 4))
   ax.boxplot([np.array([r.best_post_fitness for r in recs], dtype=float) for recs in groups.values()])
-  ax.set_xticks(range(1, len(groups) + 1), ["\n".join(k) for k in groups], fontsize=8)
+  ax.set_xticks(range(1, len(groups) + 1), [label(k).replace(" / ", "\n") for k in groups], fontsize=8)
   ax.set_ylabel("best post-evaluation fitness")
   fig.tight_layout()
   fig.savefig(out / "boxplot.png", dpi=120)
@@ -127,12 +159,12 @@ def behaviour_tables(groups: dict, pairs: list[tuple], window: int, below: float
   lines += [f"| env | network | strategy | n | {heads} |", "|---|---|---|---|" + "---|" * BEHAVIOURS]
   ran = {key: [col[np.isfinite(col)] for col in r.T] for key, r in by.items()}  # per behaviour, the replications that ran it
   for key, cols in ran.items():
-    cells = []
+    row = []
     for col in cols:
       s = Summary.of(col) if col.size else None
       cell = "—" if s is None else f"{s.median:.1f} ({s.minimum:.1f}–{s.maximum:.1f})"
-      cells.append(cell + ("" if below is None else f", {int((col < below).sum())} of {col.size}"))
-    lines.append(f"| {key[0]} | {key[1]} | {key[2]} | {len(by[key])} | {' | '.join(cells)} |")
+      row.append(cell + ("" if below is None else f", {int((col < below).sum())} of {col.size}"))
+    lines.append(f"| {cells(key)} | {len(by[key])} | {' | '.join(row)} |")
   if pairs:
     extra = "" if below is None else f" below {below:g}: Fisher p |"
     lines += ["", f"| first | second | behaviour | U | p | effect r |{extra}", "|---|---|---|---|---|---|" + ("" if below is None else "---|")]
@@ -142,7 +174,7 @@ def behaviour_tables(groups: dict, pairs: list[tuple], window: int, below: float
         stats = "— | — | —" if c is None else f"{c.u:.1f} | {c.p:.4g} | {c.effect:+.3f}"
         if below is not None:
           stats += " | —" if c is None else f" | {fisher(int((x < below).sum()), x.size, int((y < below).sum()), y.size):.4g}"
-        lines.append(f"| {' / '.join(a)} | {' / '.join(b)} | {k + 1} | {stats} |")
+        lines.append(f"| {label(a)} | {label(b)} | {k + 1} | {stats} |")
   return lines
 
 
@@ -161,13 +193,13 @@ def best_policies(groups: dict, out: Path, episodes: int = 8) -> list[str]:
   ]
   for key, recs in groups.items():
     best = max(recs, key=lambda r: r.best_post_fitness)
-    name = "best_" + "_".join(key)
+    name = "best_" + re.sub(r"[^A-Za-z0-9._-]+", "-", "_".join(k for k in key if k))
     res = replay.replay(best.path, str(out / name), "cpu", episodes, True)
     m = res["behaviour_matrix"]
     sep = f"{res['separation_activation']:.3f}" + ("" if res["separation_gate"] is None else f" (gates {res['separation_gate']:.3f})")
     figs = ", ".join(f"[{f.removesuffix('.png')}]({name}/{f})" for f in ("behaviour_1.png", "behaviour_2.png", "modularity.png"))
     lines.append(
-      f"| {key[0]} | {key[1]} | {key[2]} | {best.path} | {res['logged_best_post_fitness']:.2f} | {res['post_evaluation_fitness']:.2f} | "
+      f"| {cells(key)} | {best.path} | {res['logged_best_post_fitness']:.2f} | {res['post_evaluation_fitness']:.2f} | "
       f"{m[0][0]:.1f}, {m[0][1]:.1f} | {m[1][0]:.1f}, {m[1][1]:.1f} | {res['differentiation']:.1f} | {sep} | {figs} |"
     )
   return lines
@@ -200,9 +232,9 @@ def markdown(
   lines += ["| env | network | strategy | n | mean | sd | median | min | max | paper (n, mean, sd) |", "|---|---|---|---|---|---|---|---|---|---|"]
   for key, recs in groups.items():
     s = Summary.of([r.best_post_fitness for r in recs])
-    paper = PAPER.get(key)
+    paper = None if key[3] else PAPER.get(key[:3])
     ptxt = "—" if paper is None else f"{paper[0]}, {paper[1]:.2f}, " + ("—" if paper[2] is None else f"{paper[2]:.2f}")
-    lines.append(f"| {key[0]} | {key[1]} | {key[2]} | {s.n} | {s.mean:.2f} | {s.sd:.2f} | {s.median:.2f} | {s.minimum:.2f} | {s.maximum:.2f} | {ptxt} |")
+    lines.append(f"| {cells(key)} | {s.n} | {s.mean:.2f} | {s.sd:.2f} | {s.median:.2f} | {s.minimum:.2f} | {s.maximum:.2f} | {ptxt} |")
   keys = list(groups)
   pairs = [(a, b) for i, a in enumerate(keys) for b in keys[i + 1 :] if a[0] == b[0]]
   if pairs:
@@ -210,7 +242,7 @@ def markdown(
     lines += ["| first | second | U | p | effect r |", "|---|---|---|---|---|"]
     for a, b in pairs:
       c = compare([r.best_post_fitness for r in groups[a]], [r.best_post_fitness for r in groups[b]])
-      lines.append(f"| {' / '.join(a)} | {' / '.join(b)} | {c.u:.1f} | {c.p:.4g} | {c.effect:+.3f} |")
+      lines.append(f"| {label(a)} | {label(b)} | {c.u:.1f} | {c.p:.4g} | {c.effect:+.3f} |")
   lines += behaviour_tables(groups, pairs, window, below)
   lines += best or []
   if steps is not None:

@@ -38,11 +38,12 @@ RESUMABLE = {
 GROUPS = ("env", "network", "strategy", "es", "experiment")
 
 
-def _flat(d: dict, prefix: str = "") -> dict:
+def flat(d: dict, prefix: str = "") -> dict:
+  """A nested config as one level of dotted keys (``{"es": {"lr": 0.01}}`` → ``{"es.lr": 0.01}``)."""
   out: dict = {}
   for k, v in d.items():
     if isinstance(v, dict):
-      out |= _flat(v, prefix + k + ".")
+      out |= flat(v, prefix + k + ".")
     else:
       out[prefix + k] = v
   return out
@@ -86,7 +87,7 @@ def resolve(records: dict[int, RunRecord], overrides: list[str], force: bool) ->
       dotlist.append(o.lstrip("+"))
   merged = OmegaConf.merge(OmegaConf.structured(Config), logged, OmegaConf.from_dotlist(dotlist))
   cfg = to_config(merged)
-  new, old = _flat(dataclasses.asdict(cfg)), _flat(logged)
+  new, old = flat(dataclasses.asdict(cfg)), flat(logged)
   changed = [k for k in new if k not in RESUMABLE and new[k] != old.get(k)]
   run_dir = str(Path(next(iter(records.values())).path).parent)
   if finished(run_dir) and not any(new[k] != old.get(k) for k in ("budget_steps", "max_generations")):
