@@ -270,6 +270,24 @@ def test_report_splits_a_condition_by_a_setting_that_changes_results():
   assert list(report.group([rec(1, 10, 60, 5.0), rec(2, 10, None, 6.0)])) == [("hopper", "standard", "paired", "")]
 
 
+def test_report_puts_the_studys_ant_fitness_in_metres_beside_it():
+  """The study's Ant numbers are a speed per step; with the paper's reward (metres) the paper column adds them
+  times the control dt: 373.06 × 4 × 0.004125 = 6.155 (by hand). The reference code's reward needs none."""
+  from warpevo.log.reader import RunRecord
+
+  def rec(variant):
+    config = {
+      "env": {"name": "ant", "reward_variant": variant},
+      "physics": {"timestep": 0.004125, "substeps": 4},
+      "network": {"type": "standard", "split": "paper"},
+      "strategy": {"name": "paired"},
+    }
+    return RunRecord(path="a", run={"seed": 1, "config": config}, generations=[{"steps": 1, "best_post_fitness": 1.0, "returns_by_behaviour": [1.0, 1.0]}])
+
+  assert "| 2, 373.06, — (× dt: 6.16) |" in report.markdown(report.group([rec("paper")]), [], 1)
+  assert "| 2, 373.06, — |" in report.markdown(report.group([rec("reference_code")]), [], 1)
+
+
 def test_report_at_steps_compares_the_replications_as_they_stood_then(tmp_path):
   """--steps N: each replication's generations past N steps left out, so its best post-evaluation fitness is the
   last logged by then (not its checkpoint's or summary's); one that has not got to N is left out and named."""

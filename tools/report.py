@@ -219,6 +219,17 @@ def incomplete(groups: dict) -> str:
   return "; ".join(parts)
 
 
+def metres_per_speed(rec: RunRecord) -> float | None:
+  """The control dt of an Ant run with the paper's rewards, else None. The study's Ant numbers are its code's
+  reward, a speed (step / dt) per control step; the paper's formula, warpevo's default, is the step itself
+  (metres), so the study's fitness × dt is the same walk in warpevo's units (less the code's 0.01 a step of
+  bonus and its small costs)."""
+  c = rec.config
+  if c["env"]["name"] != "ant" or c["env"].get("reward_variant", "paper") != "paper":
+    return None
+  return c["physics"]["timestep"] * c["physics"]["substeps"]
+
+
 def markdown(
   groups: dict,
   figs: list[str],
@@ -234,6 +245,8 @@ def markdown(
     s = Summary.of([r.best_post_fitness for r in recs])
     paper = None if key[3] else PAPER.get(key[:3])
     ptxt = "—" if paper is None else f"{paper[0]}, {paper[1]:.2f}, " + ("—" if paper[2] is None else f"{paper[2]:.2f}")
+    if paper is not None and (dt := metres_per_speed(recs[0])) is not None:
+      ptxt += f" (× dt: {paper[1] * dt:.2f})"
     lines.append(f"| {cells(key)} | {s.n} | {s.mean:.2f} | {s.sd:.2f} | {s.median:.2f} | {s.minimum:.2f} | {s.maximum:.2f} | {ptxt} |")
   keys = list(groups)
   pairs = [(a, b) for i, a in enumerate(keys) for b in keys[i + 1 :] if a[0] == b[0]]
@@ -253,7 +266,7 @@ def markdown(
     lines += ["", f"Incomplete runs (last recorded best post-evaluation used): {unfinished}"]
   lines += [
     "",
-    "warpevo's progress rewards use the torso's (x, y): ~10% (Hopper) / ~5% (Ant) larger than the study's for the same motion, and the physics differ (MuJoCo vs pybullet): compare rankings and effect sizes with the paper, not raw fitness.",
+    "warpevo's progress rewards use the torso's (x, y): ~10% (Hopper) / ~5% (Ant) larger than the study's for the same motion, and the physics differ (MuJoCo vs pybullet): compare rankings and effect sizes with the paper, not raw fitness. «× dt»: the study's Ant fitness was its code's reward, a speed per step (plus 0.01 a step, less small costs); times the control dt it is the metres walked, warpevo's paper-formula Ant fitness.",
     "",
   ]
   lines += [f"![{f}]({f})" for f in figs]
