@@ -42,7 +42,7 @@ NOT_VARIANTS = RESUMABLE | {"seed", "replications", "env.name", "network.type", 
 
 
 def condition(rec: RunRecord) -> tuple[str, str, str, str]:
-  """(env, network, strategy, variant): the variant is empty until collect sets it."""
+  """(env, network, strategy, variant): the variant is empty until group sets it."""
   c = rec.config
   net = c["network"]["type"] + (f"-{c['network']['split']}" if c["network"]["type"] == "gated" and c["network"]["split"] != "paper" else "")
   return (c["env"]["name"], net, c["strategy"]["name"], "")
