@@ -272,7 +272,8 @@ def test_report_splits_a_condition_by_a_setting_that_changes_results():
 
 def test_report_puts_the_studys_ant_fitness_in_metres_beside_it():
   """The study's Ant numbers are a speed per step; with the paper's reward (metres) the paper column adds them
-  times the control dt: 373.06 × 4 × 0.004125 = 6.155 (by hand). The reference code's reward needs none."""
+  times the control dt: 373.06 × 4 × 0.004125 = 6.155 (by hand), and the footnote says what «× dt» is. The
+  reference code's reward needs neither."""
   from warpevo.log.reader import RunRecord
 
   def rec(variant):
@@ -284,8 +285,9 @@ def test_report_puts_the_studys_ant_fitness_in_metres_beside_it():
     }
     return RunRecord(path="a", run={"seed": 1, "config": config}, generations=[{"steps": 1, "best_post_fitness": 1.0, "returns_by_behaviour": [1.0, 1.0]}])
 
-  assert "| 2, 373.06, — (× dt: 6.16) |" in report.markdown(report.group([rec("paper")]), [], 1)
-  assert "| 2, 373.06, — |" in report.markdown(report.group([rec("reference_code")]), [], 1)
+  paper, code = (report.markdown(report.group([rec(v)]), [], 1) for v in ("paper", "reference_code"))
+  assert "| 2, 373.06, — (× dt: 6.16) |" in paper and "«× dt»" in paper
+  assert "| 2, 373.06, — |" in code and "«× dt»" not in code
 
 
 def test_report_at_steps_compares_the_replications_as_they_stood_then(tmp_path):

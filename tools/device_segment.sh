@@ -5,11 +5,13 @@
 # $OUT/NEXT.tar.* (15-MB parts: the device returns files of 16 MiB at most), with the log, and after the
 # tests the Warp kernel cache ($OUT/wc.tar.xz) for the next session's first call.
 #
-#   tools/device_segment.sh PREV NEXT WALL [tests]
+#   [CONDITIONS=FILE] tools/device_segment.sh PREV NEXT WALL [tests]
 #
 # PREV: "study" (the saved state, the session's first segment) or the NEXT of this session's call before
 # (its run dirs are still in /tmp on a warm machine). Carry .gpu-b in the first such call, after the call
-# that carried .gpu-a and .gpu-cache (docs/study-howto.md, "A study over many sessions").
+# that carried .gpu-a and .gpu-cache (docs/study-howto.md, "A study over many sessions"). CONDITIONS
+# (default study/conditions.txt) trains a subset, e.g. the Hopper's alone; NEXT then holds only those, so
+# a later call that trains the others must start them from the PREV that has them.
 set -u
 exec > >(tee "$OUT/log-$2.txt") 2>&1
 cd "$(dirname "$0")/.."
@@ -25,7 +27,7 @@ fi
 prev=$1
 [ "$prev" = study ] || prev=/tmp/$prev
 SECONDS=0
-tools/study_segment.sh study/conditions.txt "$prev" "/tmp/$2" "$3" 2>&1 | tail -40
+tools/study_segment.sh "${CONDITIONS:-study/conditions.txt}" "$prev" "/tmp/$2" "$3" 2>&1 | tail -40
 echo "segment $2 wall $SECONDS s"
 python3 -m warpevo.tools.segment_stats /tmp/"$2"/*/ 2>&1 | tail -30
 tar -C /tmp -cf - "$2" | split -b 15M - "$OUT/$2.tar."

@@ -241,12 +241,14 @@ def markdown(
 ) -> str:
   lines = ["# warpevo report", "", "Best post-evaluation fitness per replication, grouped by condition. Population sd (ddof 0), as the study reported.", ""]
   lines += ["| env | network | strategy | n | mean | sd | median | min | max | paper (n, mean, sd) |", "|---|---|---|---|---|---|---|---|---|---|"]
+  scaled = False
   for key, recs in groups.items():
     s = Summary.of([r.best_post_fitness for r in recs])
     paper = None if key[3] else PAPER.get(key[:3])
     ptxt = "—" if paper is None else f"{paper[0]}, {paper[1]:.2f}, " + ("—" if paper[2] is None else f"{paper[2]:.2f}")
     if paper is not None and (dt := metres_per_speed(recs[0])) is not None:
       ptxt += f" (× dt: {paper[1] * dt:.2f})"
+      scaled = True
     lines.append(f"| {cells(key)} | {s.n} | {s.mean:.2f} | {s.sd:.2f} | {s.median:.2f} | {s.minimum:.2f} | {s.maximum:.2f} | {ptxt} |")
   keys = list(groups)
   pairs = [(a, b) for i, a in enumerate(keys) for b in keys[i + 1 :] if a[0] == b[0]]
@@ -264,11 +266,10 @@ def markdown(
       lines += [f"Not there yet, left out: {', '.join(short)}"]
   elif unfinished := incomplete(groups):
     lines += ["", f"Incomplete runs (last recorded best post-evaluation used): {unfinished}"]
-  lines += [
-    "",
-    "warpevo's progress rewards use the torso's (x, y): ~10% (Hopper) / ~5% (Ant) larger than the study's for the same motion, and the physics differ (MuJoCo vs pybullet): compare rankings and effect sizes with the paper, not raw fitness. «× dt»: the study's Ant fitness was its code's reward, a speed per step (plus 0.01 a step, less small costs); times the control dt it is the metres walked, warpevo's paper-formula Ant fitness.",
-    "",
-  ]
+  caveat = "warpevo's progress rewards use the torso's (x, y): ~10% (Hopper) / ~5% (Ant) larger than the study's for the same motion, and the physics differ (MuJoCo vs pybullet): compare rankings and effect sizes with the paper, not raw fitness."
+  if scaled:
+    caveat += " «× dt»: the study's Ant fitness was its code's reward, a speed per step (plus 0.01 a step, less small costs); times the control dt it is the metres walked, warpevo's paper-formula Ant fitness."
+  lines += ["", caveat, ""]
   lines += [f"![{f}]({f})" for f in figs]
   return "\n".join(lines) + "\n"
 
