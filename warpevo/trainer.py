@@ -179,7 +179,7 @@ class Trainer:
     for c, s in [(cfg, seeds), *(joined or [])]:
       if share_key(c) != share_key(cfg):
         raise ValueError(f"a run joined to a batch must match its physics, rollout and network shape: {share_key(c)} vs {share_key(cfg)}")
-      net = policy_network(self.env, c.physics, c.network)
+      net = self.net if c is cfg else policy_network(self.env, c.physics, c.network)
       reps = [Replication(len(self.reps) + k, seed, c, net) for k, seed in enumerate(range(c.seed, c.seed + c.replications) if s is None else s)]
       self.members.append(reps)
       self.reps += reps
