@@ -250,7 +250,8 @@ def test_segment_stats_counts_what_a_segment_added(finished, tmp_path, capsys):
 def test_study_segment_chains_calls_and_keeps_going_past_a_finished_condition(tmp_path):
   """tools/study_segment.sh as a session runs it: a first call trains two conditions from scratch (one
   shared batch) until one of them finishes; a second starts from the first's run dirs and trains only the
-  other, copying the finished one as it is; merged and saved, each holds every generation once. With an
+  other, copying the finished one as it is; joined up, saved and restored by tools/study_home.sh, each holds
+  every generation once. With an
   override the finished one is tried too and refused before anything trains (exit 2, naming it); the
   copies come out as they started."""
   conditions = tmp_path / "conditions.txt"
@@ -273,12 +274,20 @@ def test_study_segment_chains_calls_and_keeps_going_past_a_finished_condition(tm
   second = call("s1", "s2", 2)
   assert second.returncode == 0 and "a: finished, not trained" in second.stdout, second.stderr[-2000:]
   assert generations("s2", "a") == [[], []]
-  for name in ("a", "b"):
-    assert carry_tool.main(["merge", str(tmp_path / "s2" / name), str(tmp_path / "s1" / name)]) == 0
-    assert carry_tool.main(["save", str(tmp_path / "s1" / name), str(tmp_path / "state" / name)]) == 0
-  assert generations("s1", "a") == [[1, 2], [1, 2]]
+  home_conditions = tmp_path / "home.txt"  # and one condition no segment holds
+  home_conditions.write_text(conditions.read_text() + f"c {common}\n")
+  home = os.path.join(os.path.dirname(script), "study_home.sh")
+  back = subprocess.run(
+    ["bash", home, str(home_conditions), str(tmp_path / "state"), str(tmp_path / "restored"), str(tmp_path / "s1"), str(tmp_path / "s2")],
+    capture_output=True,
+    text=True,
+    env=env,
+  )
+  assert back.returncode == 0 and "c: in no segment, left as it was" in back.stdout, back.stderr[-2000:]
+  assert generations("s1", "a") == generations("restored", "a") == [[1, 2], [1, 2]]
   merged = generations("s1", "b")
   assert all(m == list(range(1, len(m) + 1)) and len(m) > len(f) for m, f in zip(merged, first))
+  assert generations("restored", "b") == merged and not (tmp_path / "state" / "c").exists()
   third = call("s1", "s3", 2, "rollout.share=false")
   assert third.returncode == 2 and "/a': the run already finished" in third.stderr, third.stderr[-2000:]
   assert generations("s3", "a") == generations("s3", "b") == [[], []]
