@@ -1,4 +1,4 @@
-"""tools/bench.py: the launch counter counts what was launched, and the throughput case runs end to end."""
+"""tools/bench.py: the launch counter counts what was launched, and the throughput, solver and ttf cases run end to end."""
 
 import numpy as np
 import warp as wp
@@ -48,3 +48,17 @@ def test_solver_case_caps_the_solver_loop_and_compares_returns(tmp_path, capsys)
   assert "solver.hopper.it10.wilcoxon_p" not in m and 0 <= m["solver.hopper.it1.wilcoxon_p"] <= 1
   for cap in (10, 1):
     assert np.isfinite(m[f"solver.hopper.it{cap}.return_behaviour1"]) and m[f"solver.hopper.it{cap}.failed_episodes"] == 0
+
+
+def test_ttf_case_trains_the_strategy_and_network_it_names(capsys):
+  """Zero seconds after the compiling generation: one generation, the case named after the strategy,
+  network and σ, and a batch as wide as strategy 1's (3 individuals × 2 behaviours + 4 post-evaluation episodes)."""
+  curves: dict = {}
+  bench.time_to_fitness("hopper", 1, 0.01, 0.0, "cpu", [1e9], curves, strategy="per_behaviour", network="gated", sigma=0.05)
+  case = "ttf.hopper.per_behaviour.gated.pairs1.lr0.01.sigma0.05"
+  out = dict(line.rsplit(" ", 1) for line in capsys.readouterr().out.splitlines() if line.startswith("ttf."))
+  assert float(out[f"{case}.generations"]) == 1 and float(out[f"{case}.s_to_1e+09"]) == np.inf
+  run = curves[case]
+  assert (run["strategy"], run["network"], run["sigma"], run["worlds"]) == ("per_behaviour", "gated", 0.05, 10)
+  (point,) = run["curve"]
+  assert point[1] > 0 and len(point[3]) == 2 and np.all(np.isfinite(point[3]))

@@ -34,6 +34,7 @@ from __future__ import annotations
 import argparse
 import contextlib
 import dataclasses
+import itertools
 import json
 import time
 
@@ -43,7 +44,7 @@ import warp as wp
 from scipy import stats
 
 from warpevo import resume
-from warpevo.config import Config, EnvConfig, NetworkConfig, PhysicsConfig, RolloutConfig, StrategyConfig, from_dict
+from warpevo.config import NETWORK_TYPES, STRATEGIES, Config, EnvConfig, ESConfig, NetworkConfig, PhysicsConfig, RolloutConfig, StrategyConfig, from_dict
 from warpevo.device import resolve
 from warpevo.envs import get_env
 from warpevo.network import NetworkSpec
@@ -166,10 +167,11 @@ def throughput(env_name: str, nworld: int, device: str, steps: int, repeats: int
   emit(case, "overflow_worlds", overflow)
 
 
-def study_config(env_name: str, replications: int, pairs: int, device: str, **es) -> Config:
-  """The study's protocol (strategy 2, 500-step episodes) with R replications and `pairs` pairs."""
-  cfg = Config(env=EnvConfig(name=env_name), strategy=StrategyConfig(name="paired"), replications=replications, device=device)
-  cfg.network.hidden = get_env(env_name).hidden
+def study_config(env_name: str, replications: int, pairs: int, device: str, strategy: str = "paired", network: str = "standard", **es) -> Config:
+  """The study's protocol (strategy 2 unless `strategy` says otherwise, 500-step episodes) with R
+  replications and `pairs` pairs."""
+  cfg = Config(env=EnvConfig(name=env_name), strategy=StrategyConfig(name=strategy), replications=replications, device=device)
+  cfg.network = dataclasses.replace(cfg.network, type=network, hidden=get_env(env_name).hidden)
   cfg.es = dataclasses.replace(cfg.es, pairs=pairs, **es)
   return cfg
 
@@ -342,22 +344,42 @@ def solver(run_dir: str, iterations: list[int], episodes: int, device: str, seed
     emit(case, "wilcoxon_p", float(stats.wilcoxon(res.returns, baseline).pvalue) if np.any(diff != 0) else 1.0)
 
 
-def time_to_fitness(env_name: str, pairs: int, lr: float, seconds: float, device: str, levels: list[float], curves: dict) -> None:
+def time_to_fitness(
+  env_name: str,
+  pairs: int,
+  lr: float,
+  seconds: float,
+  device: str,
+  levels: list[float],
+  curves: dict,
+  strategy: str = "paired",
+  network: str = "standard",
+  sigma: float = ESConfig.sigma,
+) -> None:
   """Trains one replication with `pairs` pairs for `seconds` of wall time (after compiling); reports the
-  wall time at which the best post-evaluation fitness first reaches each level."""
-  case = f"ttf.{env_name}.pairs{pairs}.lr{lr:g}"
-  cfg = study_config(env_name, 1, pairs, device, lr=lr)
+  wall time at which the best post-evaluation fitness first reaches each level. Its curve, one point per
+  generation: (seconds, steps, best post-evaluation fitness or None, the generation's mean training return
+  per behaviour)."""
+  case = f"ttf.{env_name}" + ("" if strategy == "paired" else f".{strategy}") + ("" if network == "standard" else f".{network}") + f".pairs{pairs}.lr{lr:g}"
+  case += "" if sigma == ESConfig.sigma else f".sigma{sigma:g}"
+  cfg = study_config(env_name, 1, pairs, device, strategy=strategy, network=network, lr=lr, sigma=sigma)
   cfg.budget_steps = 10**12
   tr = Trainer(cfg, device)
-  tr.step()  # compiles and captures; counted as generation 1
   rep = tr.reps[0]
+
+  def latest(returns):  # a step's statistics for rep: its generation's mean training return per behaviour
+    return next((stats["returns_by_behaviour"] for r, stats in tr.step() if r is rep), returns)
+
+  returns = latest(None)  # compiles and captures; counted as generation 1
   t0 = time.perf_counter()
   curve = []
-  while (elapsed := time.perf_counter() - t0) < seconds:
-    curve.append((elapsed, rep.steps, rep.best_post.fitness if np.isfinite(rep.best_post.fitness) else None))
-    tr.step()
-  curve.append((time.perf_counter() - t0, rep.steps, rep.best_post.fitness))
-  curves[case] = {"pairs": pairs, "lr": lr, "worlds": tr.rollout.nworld, "curve": curve}
+  while True:
+    best = rep.best_post.fitness if np.isfinite(rep.best_post.fitness) else None
+    curve.append((time.perf_counter() - t0, rep.steps, best, returns))
+    if curve[-1][0] >= seconds:
+      break
+    returns = latest(returns)
+  curves[case] = {"pairs": pairs, "lr": lr, "strategy": strategy, "network": network, "sigma": sigma, "worlds": tr.rollout.nworld, "curve": curve}
   emit(case, "generations", rep.generation)
   emit(case, "best_post_fitness", rep.best_post.fitness)
   for level in levels:
@@ -377,12 +399,15 @@ def plot_curves(curves_json: str, png: str) -> None:
   fig, ax = plt.subplots(figsize=(6, 4))
   for run in data["runs"].values():
     c = [p for p in run["curve"] if p[2] is not None]
-    ax.plot([p[0] for p in c], [p[2] for p in c], label=f"{run['pairs']} pairs ({run['worlds']} worlds), lr {run['lr']:g}")
+    kind = "" if run.get("strategy", "paired") == "paired" else f"{run['strategy']}, "
+    kind += "" if run.get("network", "standard") == "standard" else f"{run['network']}, "
+    kind += "" if run.get("sigma", ESConfig.sigma) == ESConfig.sigma else f"σ {run['sigma']:g}, "
+    ax.plot([p[0] for p in c], [p[2] for p in c], label=f"{kind}{run['pairs']} pairs ({run['worlds']} worlds), lr {run['lr']:g}")
   for level in data["levels"]:
     ax.axhline(level, color="grey", lw=0.8, ls="--")
   ax.set_xlabel("wall time after compile (s)")
   ax.set_ylabel("best post-evaluation fitness")
-  ax.set_title(f"{data['env']}, strategy 2, one replication — {data['device']}")
+  ax.set_title(f"{data['env']}, one replication (paired, standard, σ {ESConfig.sigma:g} unless labelled) — {data['device']}")
   ax.legend(fontsize=8)
   fig.tight_layout()
   fig.savefig(png, dpi=120)
@@ -403,6 +428,9 @@ def main() -> None:
   p.add_argument("--episodes", type=int, default=20, help="episodes per behaviour per policy (solver case)")
   p.add_argument("--overlap", nargs="+", choices=("auto", "on", "off"), default=["auto"], help="rollout.overlap (study case; auto: on for CUDA)")
   p.add_argument("--lr", nargs="+", type=float, default=[0.01], help="Adam stepsizes (ttf case)")
+  p.add_argument("--sigma", nargs="+", type=float, default=[ESConfig.sigma], help="perturbation std (ttf case)")
+  p.add_argument("--strategy", nargs="+", choices=STRATEGIES, default=["paired"], help="evaluation strategies (ttf case)")
+  p.add_argument("--network", nargs="+", choices=NETWORK_TYPES, default=["standard"], help="network types (ttf case)")
   p.add_argument("--seconds", type=float, default=60.0, help="wall time per run (ttf case)")
   p.add_argument("--levels", nargs="+", type=float, default=[1137.19, 1382.38], help="fitness levels (ttf; the study's Hopper means)")
   p.add_argument("--curves", help="write the ttf curves to this JSON file")
@@ -438,9 +466,8 @@ def main() -> None:
     solver(a.run, a.iterations, a.episodes, device)
   if "ttf" in a.case:
     curves: dict = {}
-    for pairs in a.pairs:
-      for lr in a.lr:
-        time_to_fitness(a.env[0], pairs, lr, a.seconds, device, a.levels, curves)
+    for strategy, network, pairs, lr, sigma in itertools.product(a.strategy, a.network, a.pairs, a.lr, a.sigma):
+      time_to_fitness(a.env[0], pairs, lr, a.seconds, device, a.levels, curves, strategy, network, sigma)
     if a.curves:
       with open(a.curves, "w") as f:
         json.dump({"env": a.env[0], "device": wp.get_device(device).name, "levels": a.levels, "runs": curves}, f)
