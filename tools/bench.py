@@ -20,7 +20,9 @@ Prints ``case.metric value`` lines. Cases:
   step, and the policies' returns on the same initial conditions against the first cap (does the cap keep
   the behaviours?).
 - ``ttf``: time to fitness — one replication with P pairs trained for a fixed wall time; when its best
-  post-evaluation fitness first reaches the study's levels (``--curves`` saves the curves, ``--plot`` draws them).
+  post-evaluation fitness first reaches the study's levels (``--curves`` saves the curves, with each
+  generation's training return per behaviour; ``--plot`` draws them). Strategy 2 and the standard network
+  at σ 0.02 unless ``--strategy``, ``--network``, ``--sigma`` say otherwise.
 Compile time is reported apart (``*.compile_s``).
 
   python tools/bench.py --case throughput --env hopper ant --nworld 1024 8192
