@@ -52,13 +52,13 @@ def test_solver_case_caps_the_solver_loop_and_compares_returns(tmp_path, capsys)
 
 def test_ttf_case_trains_the_strategy_and_network_it_names(capsys):
   """Zero seconds after the compiling generation: one generation, the case named after the strategy,
-  network and σ, and a batch as wide as strategy 1's (3 individuals × 2 behaviours + 4 post-evaluation episodes)."""
+  network, σ and seed, and a batch as wide as strategy 1's (3 individuals × 2 behaviours + 4 post-evaluation episodes)."""
   curves: dict = {}
-  bench.time_to_fitness("hopper", 1, 0.01, 0.0, "cpu", [1e9], curves, strategy="per_behaviour", network="gated", sigma=0.05)
-  case = "ttf.hopper.per_behaviour.gated.pairs1.lr0.01.sigma0.05"
+  bench.time_to_fitness("hopper", 1, 0.01, 0.0, "cpu", [1e9], curves, strategy="per_behaviour", network="gated", sigma=0.05, seed=3)
+  case = "ttf.hopper.per_behaviour.gated.pairs1.lr0.01.sigma0.05.seed3"
   out = dict(line.rsplit(" ", 1) for line in capsys.readouterr().out.splitlines() if line.startswith("ttf."))
   assert float(out[f"{case}.generations"]) == 1 and float(out[f"{case}.s_to_1e+09"]) == np.inf
   run = curves[case]
-  assert (run["strategy"], run["network"], run["sigma"], run["worlds"]) == ("per_behaviour", "gated", 0.05, 10)
+  assert (run["strategy"], run["network"], run["sigma"], run["seed"], run["worlds"]) == ("per_behaviour", "gated", 0.05, 3, 10)
   (point,) = run["curve"]
   assert point[1] > 0 and len(point[3]) == 2 and np.all(np.isfinite(point[3]))

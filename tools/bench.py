@@ -22,7 +22,7 @@ Prints ``case.metric value`` lines. Cases:
 - ``ttf``: time to fitness — one replication with P pairs trained for a fixed wall time; when its best
   post-evaluation fitness first reaches the study's levels (``--curves`` saves the curves, with each
   generation's training return per behaviour; ``--plot`` draws them). Strategy 2 and the standard network
-  at σ 0.02 unless ``--strategy``, ``--network``, ``--sigma`` say otherwise.
+  at σ 0.02, seed 1, unless ``--strategy``, ``--network``, ``--sigma``, ``--seed`` say otherwise.
 Compile time is reported apart (``*.compile_s``).
 
   python tools/bench.py --case throughput --env hopper ant --nworld 1024 8192
@@ -357,14 +357,16 @@ def time_to_fitness(
   strategy: str = "paired",
   network: str = "standard",
   sigma: float = ESConfig.sigma,
+  seed: int = Config.seed,
 ) -> None:
   """Trains one replication with `pairs` pairs for `seconds` of wall time (after compiling); reports the
   wall time at which the best post-evaluation fitness first reaches each level. Its curve, one point per
   generation: (seconds, steps, best post-evaluation fitness or None, the generation's mean training return
   per behaviour)."""
   case = f"ttf.{env_name}" + ("" if strategy == "paired" else f".{strategy}") + ("" if network == "standard" else f".{network}") + f".pairs{pairs}.lr{lr:g}"
-  case += "" if sigma == ESConfig.sigma else f".sigma{sigma:g}"
+  case += ("" if sigma == ESConfig.sigma else f".sigma{sigma:g}") + ("" if seed == Config.seed else f".seed{seed}")
   cfg = study_config(env_name, 1, pairs, device, strategy=strategy, network=network, lr=lr, sigma=sigma)
+  cfg.seed = seed
   cfg.budget_steps = 10**12
   tr = Trainer(cfg, device)
   rep = tr.reps[0]
@@ -381,7 +383,17 @@ def time_to_fitness(
     if curve[-1][0] >= seconds:
       break
     returns = latest(returns)
-  curves[case] = {"pairs": pairs, "lr": lr, "strategy": strategy, "network": network, "sigma": sigma, "worlds": tr.rollout.nworld, "curve": curve}
+  trained = rep.cfg  # what the replication trained (the curve's labels)
+  curves[case] = {
+    "pairs": trained.es.pairs,
+    "lr": trained.es.lr,
+    "strategy": trained.strategy.name,
+    "network": trained.network.type,
+    "sigma": trained.es.sigma,
+    "seed": rep.seed,
+    "worlds": tr.rollout.nworld,
+    "curve": curve,
+  }
   emit(case, "generations", rep.generation)
   emit(case, "best_post_fitness", rep.best_post.fitness)
   for level in levels:
@@ -404,6 +416,7 @@ def plot_curves(curves_json: str, png: str) -> None:
     kind = "" if run.get("strategy", "paired") == "paired" else f"{run['strategy']}, "
     kind += "" if run.get("network", "standard") == "standard" else f"{run['network']}, "
     kind += "" if run.get("sigma", ESConfig.sigma) == ESConfig.sigma else f"σ {run['sigma']:g}, "
+    kind += "" if run.get("seed", Config.seed) == Config.seed else f"seed {run['seed']}, "
     ax.plot([p[0] for p in c], [p[2] for p in c], label=f"{kind}{run['pairs']} pairs ({run['worlds']} worlds), lr {run['lr']:g}")
   for level in data["levels"]:
     ax.axhline(level, color="grey", lw=0.8, ls="--")
@@ -431,6 +444,7 @@ def main() -> None:
   p.add_argument("--overlap", nargs="+", choices=("auto", "on", "off"), default=["auto"], help="rollout.overlap (study case; auto: on for CUDA)")
   p.add_argument("--lr", nargs="+", type=float, default=[0.01], help="Adam stepsizes (ttf case)")
   p.add_argument("--sigma", nargs="+", type=float, default=[ESConfig.sigma], help="perturbation std (ttf case)")
+  p.add_argument("--seed", nargs="+", type=int, default=[Config.seed], help="replication seeds (ttf case)")
   p.add_argument("--strategy", nargs="+", choices=STRATEGIES, default=["paired"], help="evaluation strategies (ttf case)")
   p.add_argument("--network", nargs="+", choices=NETWORK_TYPES, default=["standard"], help="network types (ttf case)")
   p.add_argument("--seconds", type=float, default=60.0, help="wall time per run (ttf case)")
@@ -468,8 +482,8 @@ def main() -> None:
     solver(a.run, a.iterations, a.episodes, device)
   if "ttf" in a.case:
     curves: dict = {}
-    for strategy, network, pairs, lr, sigma in itertools.product(a.strategy, a.network, a.pairs, a.lr, a.sigma):
-      time_to_fitness(a.env[0], pairs, lr, a.seconds, device, a.levels, curves, strategy, network, sigma)
+    for strategy, network, pairs, lr, sigma, seed in itertools.product(a.strategy, a.network, a.pairs, a.lr, a.sigma, a.seed):
+      time_to_fitness(a.env[0], pairs, lr, a.seconds, device, a.levels, curves, strategy, network, sigma, seed)
     if a.curves:
       with open(a.curves, "w") as f:
         json.dump({"env": a.env[0], "device": wp.get_device(device).name, "levels": a.levels, "runs": curves}, f)
