@@ -422,7 +422,9 @@ def plot_curves(curves_json: str, png: str) -> None:
     ax.axhline(level, color="grey", lw=0.8, ls="--")
   ax.set_xlabel("wall time after compile (s)")
   ax.set_ylabel("best post-evaluation fitness")
-  ax.set_title(f"{data['env']}, one replication (paired, standard, σ {ESConfig.sigma:g} unless labelled) — {data['device']}")
+  ax.set_title(
+    f"{data['env']}, one replication each — {data['device']}\n(paired, standard, σ {ESConfig.sigma:g}, seed {Config.seed} unless labelled)", fontsize=9
+  )
   ax.legend(fontsize=8)
   fig.tight_layout()
   fig.savefig(png, dpi=120)
