@@ -6,6 +6,11 @@ import warp as wp
 from warpevo.tools import bench
 
 
+def _metrics(capsys, case: str) -> dict[str, str]:
+  """The `case.metric value` lines printed so far whose name starts with case, by name."""
+  return dict(line.rsplit(" ", 1) for line in capsys.readouterr().out.splitlines() if line.startswith(case))
+
+
 @wp.kernel
 def _add_one(a: wp.array(dtype=float)):
   a[wp.tid()] += 1.0
@@ -24,7 +29,7 @@ def test_counted_launches_counts_nonempty_launches_and_restores_warp():
 
 def test_throughput_case_reports_every_metric(capsys):
   bench.throughput("hopper", 4, "cpu", steps=2, repeats=1)
-  out = dict(line.rsplit(" ", 1) for line in capsys.readouterr().out.splitlines() if line.startswith("throughput."))
+  out = _metrics(capsys, "throughput.")
   for metric in ("ratio", "raw_control_steps_per_s", "launches_per_control_step", "us_per_launch", "stage.physics.us_per_world_step"):
     assert float(out[f"throughput.hopper.n4.{metric}"]) > 0, metric
   # Four substeps of MJWarp (dozens of kernels each) plus warpevo's own launches.
@@ -41,7 +46,7 @@ def test_solver_case_caps_the_solver_loop_and_compares_returns(tmp_path, capsys)
   cfg.es.pairs = 2
   run(cfg, str(tmp_path))
   bench.solver(str(tmp_path), [10, 1], episodes=2, device="cpu")
-  out = dict(line.rsplit(" ", 1) for line in capsys.readouterr().out.splitlines() if line.startswith("solver."))
+  out = _metrics(capsys, "solver.")
   m = {k: float(v) for k, v in out.items()}
   assert m["solver.hopper.it1.solver_loop_iterations_per_substep"] <= 1 < m["solver.hopper.it10.solver_loop_iterations_per_substep"]
   assert m["solver.hopper.it1.launches_per_control_step"] < m["solver.hopper.it10.launches_per_control_step"]
@@ -56,7 +61,7 @@ def test_ttf_case_trains_the_strategy_and_network_it_names(capsys):
   curves: dict = {}
   bench.time_to_fitness("hopper", 1, 0.01, 0.0, "cpu", [1e9], curves, strategy="per_behaviour", network="gated", sigma=0.05, seed=3)
   case = "ttf.hopper.per_behaviour.gated.pairs1.lr0.01.sigma0.05.seed3"
-  out = dict(line.rsplit(" ", 1) for line in capsys.readouterr().out.splitlines() if line.startswith("ttf."))
+  out = _metrics(capsys, "ttf.")
   assert float(out[f"{case}.generations"]) == 1 and float(out[f"{case}.s_to_1e+09"]) == np.inf
   run = curves[case]
   assert (run["strategy"], run["network"], run["sigma"], run["seed"], run["worlds"]) == ("per_behaviour", "gated", 0.05, 3, 10)

@@ -39,6 +39,7 @@ import dataclasses
 import itertools
 import json
 import time
+from typing import Any
 
 import mujoco_warp as mjw
 import numpy as np
@@ -346,6 +347,12 @@ def solver(run_dir: str, iterations: list[int], episodes: int, device: str, seed
     emit(case, "wilcoxon_p", float(stats.wilcoxon(res.returns, baseline).pvalue) if np.any(diff != 0) else 1.0)
 
 
+TTF_DEFAULTS: dict[str, Any] = {"strategy": "paired", "network": "standard", "sigma": ESConfig.sigma, "seed": Config.seed}
+"""What a ttf run trains unless told otherwise (the study's settings); case names and plot labels name only
+what differs from these."""
+_TTF_LABELS = {"strategy": "{}", "network": "{}", "sigma": "σ {:g}", "seed": "seed {}"}
+
+
 def time_to_fitness(
   env_name: str,
   pairs: int,
@@ -354,17 +361,20 @@ def time_to_fitness(
   device: str,
   levels: list[float],
   curves: dict,
-  strategy: str = "paired",
-  network: str = "standard",
-  sigma: float = ESConfig.sigma,
-  seed: int = Config.seed,
+  strategy: str = TTF_DEFAULTS["strategy"],
+  network: str = TTF_DEFAULTS["network"],
+  sigma: float = TTF_DEFAULTS["sigma"],
+  seed: int = TTF_DEFAULTS["seed"],
 ) -> None:
   """Trains one replication with `pairs` pairs for `seconds` of wall time (after compiling); reports the
   wall time at which the best post-evaluation fitness first reaches each level. Its curve, one point per
   generation: (seconds, steps, best post-evaluation fitness or None, the generation's mean training return
   per behaviour)."""
-  case = f"ttf.{env_name}" + ("" if strategy == "paired" else f".{strategy}") + ("" if network == "standard" else f".{network}") + f".pairs{pairs}.lr{lr:g}"
-  case += ("" if sigma == ESConfig.sigma else f".sigma{sigma:g}") + ("" if seed == Config.seed else f".seed{seed}")
+  d = TTF_DEFAULTS
+  case = (
+    f"ttf.{env_name}" + ("" if strategy == d["strategy"] else f".{strategy}") + ("" if network == d["network"] else f".{network}") + f".pairs{pairs}.lr{lr:g}"
+  )
+  case += ("" if sigma == d["sigma"] else f".sigma{sigma:g}") + ("" if seed == d["seed"] else f".seed{seed}")
   cfg = study_config(env_name, 1, pairs, device, strategy=strategy, network=network, lr=lr, sigma=sigma)
   cfg.seed = seed
   cfg.budget_steps = 10**12
@@ -413,18 +423,14 @@ def plot_curves(curves_json: str, png: str) -> None:
   fig, ax = plt.subplots(figsize=(6, 4))
   for run in data["runs"].values():
     c = [p for p in run["curve"] if p[2] is not None]
-    kind = "" if run.get("strategy", "paired") == "paired" else f"{run['strategy']}, "
-    kind += "" if run.get("network", "standard") == "standard" else f"{run['network']}, "
-    kind += "" if run.get("sigma", ESConfig.sigma) == ESConfig.sigma else f"σ {run['sigma']:g}, "
-    kind += "" if run.get("seed", Config.seed) == Config.seed else f"seed {run['seed']}, "
+    kind = "".join(_TTF_LABELS[k].format(run[k]) + ", " for k, default in TTF_DEFAULTS.items() if run.get(k, default) != default)
     ax.plot([p[0] for p in c], [p[2] for p in c], label=f"{kind}{run['pairs']} pairs ({run['worlds']} worlds), lr {run['lr']:g}")
   for level in data["levels"]:
     ax.axhline(level, color="grey", lw=0.8, ls="--")
   ax.set_xlabel("wall time after compile (s)")
   ax.set_ylabel("best post-evaluation fitness")
-  ax.set_title(
-    f"{data['env']}, one replication each — {data['device']}\n(paired, standard, σ {ESConfig.sigma:g}, seed {Config.seed} unless labelled)", fontsize=9
-  )
+  defaults = ", ".join(_TTF_LABELS[k].format(v) for k, v in TTF_DEFAULTS.items())
+  ax.set_title(f"{data['env']}, one replication each — {data['device']}\n({defaults} unless labelled)", fontsize=9)
   ax.legend(fontsize=8)
   fig.tight_layout()
   fig.savefig(png, dpi=120)
@@ -445,10 +451,10 @@ def main() -> None:
   p.add_argument("--episodes", type=int, default=20, help="episodes per behaviour per policy (solver case)")
   p.add_argument("--overlap", nargs="+", choices=("auto", "on", "off"), default=["auto"], help="rollout.overlap (study case; auto: on for CUDA)")
   p.add_argument("--lr", nargs="+", type=float, default=[0.01], help="Adam stepsizes (ttf case)")
-  p.add_argument("--sigma", nargs="+", type=float, default=[ESConfig.sigma], help="perturbation std (ttf case)")
-  p.add_argument("--seed", nargs="+", type=int, default=[Config.seed], help="replication seeds (ttf case)")
-  p.add_argument("--strategy", nargs="+", choices=STRATEGIES, default=["paired"], help="evaluation strategies (ttf case)")
-  p.add_argument("--network", nargs="+", choices=NETWORK_TYPES, default=["standard"], help="network types (ttf case)")
+  p.add_argument("--sigma", nargs="+", type=float, default=[TTF_DEFAULTS["sigma"]], help="perturbation std (ttf case)")
+  p.add_argument("--seed", nargs="+", type=int, default=[TTF_DEFAULTS["seed"]], help="replication seeds (ttf case)")
+  p.add_argument("--strategy", nargs="+", choices=STRATEGIES, default=[TTF_DEFAULTS["strategy"]], help="evaluation strategies (ttf case)")
+  p.add_argument("--network", nargs="+", choices=NETWORK_TYPES, default=[TTF_DEFAULTS["network"]], help="network types (ttf case)")
   p.add_argument("--seconds", type=float, default=60.0, help="wall time per run (ttf case)")
   p.add_argument("--levels", nargs="+", type=float, default=[1137.19, 1382.38], help="fitness levels (ttf; the study's Hopper means)")
   p.add_argument("--curves", help="write the ttf curves to this JSON file")
