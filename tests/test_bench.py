@@ -67,3 +67,19 @@ def test_ttf_case_trains_the_strategy_and_network_it_names(capsys):
   assert (run["strategy"], run["network"], run["sigma"], run["seed"], run["worlds"]) == ("per_behaviour", "gated", 0.05, 3, 10)
   (point,) = run["curve"]
   assert point[1] > 0 and len(point[3]) == 2 and np.all(np.isfinite(point[3]))
+
+
+def test_ttf_batch_trains_each_seed_as_it_would_alone(capsys):
+  """Seeds 1 and 2 side by side in one batch: each its own case and curve, whose generations (steps, best
+  post-evaluation fitness, training returns per behaviour) equal those of seed 2 trained alone."""
+  curves: dict = {}
+  bench.time_to_fitness("hopper", 1, 0.01, 1.0, "cpu", [1e9], curves, batch=2)
+  bench.time_to_fitness("hopper", 1, 0.01, 1.0, "cpu", [1e9], curves, seed=2)
+  out = _metrics(capsys, "ttf.")
+  assert {"ttf.hopper.pairs1.lr0.01.batch2.generations", "ttf.hopper.pairs1.lr0.01.batch2.seed2.generations"} <= set(out)
+  pair, alone = curves["ttf.hopper.pairs1.lr0.01.batch2.seed2"], curves["ttf.hopper.pairs1.lr0.01.seed2"]
+  assert (pair["batch"], pair["seed"], alone["batch"], curves["ttf.hopper.pairs1.lr0.01.batch2"]["seed"]) == (2, 2, 1, 1)
+  assert pair["worlds"] == 2 * alone["worlds"]
+  n = min(len(pair["curve"]), len(alone["curve"]))
+  assert n >= 2
+  assert [p[1:] for p in pair["curve"][:n]] == [p[1:] for p in alone["curve"][:n]]

@@ -23,6 +23,8 @@ Prints ``case.metric value`` lines. Cases:
   post-evaluation fitness first reaches the study's levels (``--curves`` saves the curves, with each
   generation's training return per behaviour; ``--plot`` draws them). Strategy 2 and the standard network
   at σ 0.02, seed 1, unless ``--strategy``, ``--network``, ``--sigma``, ``--seed`` say otherwise.
+  ``--batch R`` trains R seeds from each ``--seed`` side by side, each as it would alone: many seeds'
+  fitness per generation in one run's device time, on a batch's slower clock.
 Compile time is reported apart (``*.compile_s``).
 
   python tools/bench.py --case throughput --env hopper ant --nworld 1024 8192
@@ -347,10 +349,10 @@ def solver(run_dir: str, iterations: list[int], episodes: int, device: str, seed
     emit(case, "wilcoxon_p", float(stats.wilcoxon(res.returns, baseline).pvalue) if np.any(diff != 0) else 1.0)
 
 
-TTF_DEFAULTS: dict[str, Any] = {"strategy": "paired", "network": "standard", "sigma": ESConfig.sigma, "seed": Config.seed}
-"""What a ttf run trains unless told otherwise (the study's settings); case names and plot labels name only
-what differs from these."""
-_TTF_LABELS = {"strategy": "{}", "network": "{}", "sigma": "σ {:g}", "seed": "seed {}"}
+TTF_DEFAULTS: dict[str, Any] = {"strategy": "paired", "network": "standard", "sigma": ESConfig.sigma, "batch": 1, "seed": Config.seed}
+"""What a ttf run trains unless told otherwise (the study's settings, one replication alone); case names and
+plot labels name only what differs from these."""
+_TTF_LABELS = {"strategy": "{}", "network": "{}", "sigma": "σ {:g}", "batch": "batch of {}", "seed": "seed {}"}
 
 
 def time_to_fitness(
@@ -365,50 +367,58 @@ def time_to_fitness(
   network: str = TTF_DEFAULTS["network"],
   sigma: float = TTF_DEFAULTS["sigma"],
   seed: int = TTF_DEFAULTS["seed"],
+  batch: int = TTF_DEFAULTS["batch"],
 ) -> None:
-  """Trains one replication with `pairs` pairs for `seconds` of wall time (after compiling); reports the
-  wall time at which the best post-evaluation fitness first reaches each level. Its curve, one point per
-  generation: (seconds, steps, best post-evaluation fitness or None, the generation's mean training return
-  per behaviour)."""
+  """Trains `batch` replications (seeds seed, seed + 1, …) with `pairs` pairs each, side by side in one batch,
+  for `seconds` of wall time (after compiling); reports, per replication, the wall time at which its best
+  post-evaluation fitness first reaches each level. A batch of several trains each seed as it would alone
+  (tests/test_bench.py) in fewer device-seconds than one run each, at the cost of a slower wall clock per
+  generation: its times are a batch's, not one run's. Each replication's curve, one point per generation:
+  (seconds, steps, best post-evaluation fitness or None, the generation's mean training return per behaviour)."""
   d = TTF_DEFAULTS
   case = (
     f"ttf.{env_name}" + ("" if strategy == d["strategy"] else f".{strategy}") + ("" if network == d["network"] else f".{network}") + f".pairs{pairs}.lr{lr:g}"
   )
-  case += ("" if sigma == d["sigma"] else f".sigma{sigma:g}") + ("" if seed == d["seed"] else f".seed{seed}")
-  cfg = study_config(env_name, 1, pairs, device, strategy=strategy, network=network, lr=lr, sigma=sigma)
+  case += ("" if sigma == d["sigma"] else f".sigma{sigma:g}") + ("" if batch == d["batch"] else f".batch{batch}")
+  cfg = study_config(env_name, batch, pairs, device, strategy=strategy, network=network, lr=lr, sigma=sigma)
   cfg.seed = seed
   cfg.budget_steps = 10**12
   tr = Trainer(cfg, device)
-  rep = tr.reps[0]
+  points: dict[int, list] = {rep.seed: [] for rep in tr.reps}
 
-  def latest(returns):  # a step's statistics for rep: its generation's mean training return per behaviour
-    return next((stats["returns_by_behaviour"] for r, stats in tr.step() if r is rep), returns)
+  def record(done: list, t: float) -> None:
+    for rep, generation in done:
+      best = rep.best_post.fitness if np.isfinite(rep.best_post.fitness) else None
+      points[rep.seed].append((t, rep.steps, best, generation["returns_by_behaviour"]))
 
-  returns = latest(None)  # compiles and captures; counted as generation 1
+  first = tr.step()  # compiles and captures; counted as generation 1
   t0 = time.perf_counter()
-  curve = []
-  while True:
-    best = rep.best_post.fitness if np.isfinite(rep.best_post.fitness) else None
-    curve.append((time.perf_counter() - t0, rep.steps, best, returns))
-    if curve[-1][0] >= seconds:
-      break
-    returns = latest(returns)
-  trained = rep.cfg  # what the replication trained (the curve's labels)
-  curves[case] = {
-    "pairs": trained.es.pairs,
-    "lr": trained.es.lr,
-    "strategy": trained.strategy.name,
-    "network": trained.network.type,
-    "sigma": trained.es.sigma,
-    "seed": rep.seed,
-    "worlds": tr.rollout.nworld,
-    "curve": curve,
-  }
-  emit(case, "generations", rep.generation)
-  emit(case, "best_post_fitness", rep.best_post.fitness)
-  for level in levels:
-    hit = next((c[0] for c in curve if c[2] is not None and c[2] >= level), np.inf)
-    emit(case, f"s_to_{level:g}", hit)
+  record(first, 0.0)
+  t = 0.0
+  while t < seconds:
+    done = tr.step()
+    t = time.perf_counter() - t0
+    record(done, t)
+  for rep in tr.reps:
+    name = case + ("" if rep.seed == d["seed"] else f".seed{rep.seed}")
+    trained = rep.cfg  # what the replication trained (the curve's labels)
+    curve = points[rep.seed]
+    curves[name] = {
+      "pairs": trained.es.pairs,
+      "lr": trained.es.lr,
+      "strategy": trained.strategy.name,
+      "network": trained.network.type,
+      "sigma": trained.es.sigma,
+      "batch": batch,
+      "seed": rep.seed,
+      "worlds": tr.rollout.nworld,
+      "curve": curve,
+    }
+    emit(name, "generations", rep.generation)
+    emit(name, "best_post_fitness", rep.best_post.fitness)
+    for level in levels:
+      hit = next((c[0] for c in curve if c[2] is not None and c[2] >= level), np.inf)
+      emit(name, f"s_to_{level:g}", hit)
 
 
 def plot_curves(curves_json: str, png: str) -> None:
@@ -430,7 +440,7 @@ def plot_curves(curves_json: str, png: str) -> None:
   ax.set_xlabel("wall time after compile (s)")
   ax.set_ylabel("best post-evaluation fitness")
   defaults = ", ".join(_TTF_LABELS[k].format(v) for k, v in TTF_DEFAULTS.items())
-  ax.set_title(f"{data['env']}, one replication each — {data['device']}\n({defaults} unless labelled)", fontsize=9)
+  ax.set_title(f"{data['env']} — {data['device']}\n({defaults} unless labelled)", fontsize=9)
   ax.legend(fontsize=8)
   fig.tight_layout()
   fig.savefig(png, dpi=120)
@@ -453,6 +463,7 @@ def main() -> None:
   p.add_argument("--lr", nargs="+", type=float, default=[0.01], help="Adam stepsizes (ttf case)")
   p.add_argument("--sigma", nargs="+", type=float, default=[TTF_DEFAULTS["sigma"]], help="perturbation std (ttf case)")
   p.add_argument("--seed", nargs="+", type=int, default=[TTF_DEFAULTS["seed"]], help="replication seeds (ttf case)")
+  p.add_argument("--batch", type=int, default=TTF_DEFAULTS["batch"], help="replications side by side from each --seed (seeds seed, seed+1, …; ttf case)")
   p.add_argument("--strategy", nargs="+", choices=STRATEGIES, default=[TTF_DEFAULTS["strategy"]], help="evaluation strategies (ttf case)")
   p.add_argument("--network", nargs="+", choices=NETWORK_TYPES, default=[TTF_DEFAULTS["network"]], help="network types (ttf case)")
   p.add_argument("--seconds", type=float, default=60.0, help="wall time per run (ttf case)")
@@ -463,6 +474,8 @@ def main() -> None:
   p.add_argument("--repeats", type=int, default=3)
   p.add_argument("--device", default="auto")
   a = p.parse_args()
+  if a.batch < 1:
+    p.error(f"--batch {a.batch}: must be ≥ 1 (replications side by side)")
   if a.plot:
     plot_curves(*a.plot)
     return
@@ -491,7 +504,7 @@ def main() -> None:
   if "ttf" in a.case:
     curves: dict = {}
     for strategy, network, pairs, lr, sigma, seed in itertools.product(a.strategy, a.network, a.pairs, a.lr, a.sigma, a.seed):
-      time_to_fitness(a.env[0], pairs, lr, a.seconds, device, a.levels, curves, strategy, network, sigma, seed)
+      time_to_fitness(a.env[0], pairs, lr, a.seconds, device, a.levels, curves, strategy, network, sigma, seed, a.batch)
     if a.curves:
       with open(a.curves, "w") as f:
         json.dump({"env": a.env[0], "device": wp.get_device(device).name, "levels": a.levels, "runs": curves}, f)
