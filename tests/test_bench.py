@@ -73,8 +73,8 @@ def test_ttf_batch_trains_each_seed_as_it_would_alone(capsys):
   """Seeds 1 and 2 side by side in one batch: each its own case and curve, whose generations (steps, best
   post-evaluation fitness, training returns per behaviour) equal those of seed 2 trained alone."""
   curves: dict = {}
-  bench.time_to_fitness("hopper", 1, 0.01, 1.0, "cpu", [1e9], curves, batch=2)
-  bench.time_to_fitness("hopper", 1, 0.01, 1.0, "cpu", [1e9], curves, seed=2)
+  bench.time_to_fitness("hopper", 1, 0.01, 2.0, "cpu", [1e9], curves, batch=2)
+  bench.time_to_fitness("hopper", 1, 0.01, 2.0, "cpu", [1e9], curves, seed=2)
   out = _metrics(capsys, "ttf.")
   assert {"ttf.hopper.pairs1.lr0.01.batch2.generations", "ttf.hopper.pairs1.lr0.01.batch2.seed2.generations"} <= set(out)
   pair, alone = curves["ttf.hopper.pairs1.lr0.01.batch2.seed2"], curves["ttf.hopper.pairs1.lr0.01.seed2"]
@@ -83,3 +83,4 @@ def test_ttf_batch_trains_each_seed_as_it_would_alone(capsys):
   n = min(len(pair["curve"]), len(alone["curve"]))
   assert n >= 2
   assert [p[1:] for p in pair["curve"][:n]] == [p[1:] for p in alone["curve"][:n]]
+  assert [p[1:] for p in curves["ttf.hopper.pairs1.lr0.01.batch2"]["curve"][:n]] != [p[1:] for p in alone["curve"][:n]]  # seeds differ
