@@ -1,6 +1,10 @@
-"""tools/bench.py: the launch counter counts what was launched, and the throughput, solver and ttf cases run end to end."""
+"""tools/bench.py: the launch counter counts what was launched, the throughput, solver and ttf cases run end
+to end, and --table tabulates saved ttf curves against hand-computed numbers."""
+
+import json
 
 import numpy as np
+import pytest
 import warp as wp
 
 from warpevo.tools import bench
@@ -84,3 +88,70 @@ def test_ttf_batch_trains_each_seed_as_it_would_alone(capsys):
   assert n >= 2
   assert [p[1:] for p in pair["curve"][:n]] == [p[1:] for p in alone["curve"][:n]]
   assert [p[1:] for p in curves["ttf.hopper.pairs1.lr0.01.batch2"]["curve"][:n]] != [p[1:] for p in alone["curve"][:n]]  # seeds differ
+
+
+def test_leaves_fall_is_the_first_generation_from_which_behaviour_2_stays_above_it():
+  def curve(b2):
+    return [(0.0, 0, None, [0.0, r]) for r in b2]
+
+  assert bench.leaves_fall(curve([50, 80, 60, 75, 90]), 70) == 4
+  assert bench.leaves_fall(curve([80, 90]), 70) == 1
+  assert bench.leaves_fall(curve([80, 70]), 70) is None  # at the mark is still fallen
+
+
+def _curves_file(path, runs: dict) -> str:
+  """A curves file as --curves writes it: runs by name, each curve (seconds, steps, best or None, returns)."""
+  path.write_text(json.dumps({"env": "hopper", "device": "CPU", "levels": [1137.19], "runs": runs}))
+  return str(path)
+
+
+def _run(best: list, sigma: float, seed: int, b2: list | None = None) -> dict:
+  b2 = b2 or [100.0] * len(best)
+  return {
+    "pairs": 4,
+    "lr": 0.1,
+    "sigma": sigma,
+    "seed": seed,
+    "worlds": 9,
+    "curve": [[g, g, v, [0.0, r]] for g, (v, r) in enumerate(zip(best, b2, strict=True))],
+  }
+
+
+def test_ttf_table_tabulates_each_seed_and_compares_settings(tmp_path, capsys):
+  """Three seeds at σ 0.02 (one file) and three at σ 0.1 (another, one seed ending early): the fitness at a
+  generation and at the end with the mean (population sd), behaviour 2's way out of the fall, and the exact
+  Mann–Whitney U of σ 0.02 against σ 0.1 (every σ 0.1 seed higher: U 0, p 2/20, effect −1)."""
+  low = {f"a{s}": _run([None, v, v + 1], 0.02, s, b2) for s, v, b2 in ((1, 10, [50, 80, 90]), (2, 20, [80, 60, 50]), (3, 30, None))}
+  high = {f"b{s}": _run([None, v, v + 1][:n], 0.1, s) for s, v, n in ((1, 40, 3), (2, 50, 3), (3, 60, 2))}
+  files = [_curves_file(tmp_path / "low.json", low), _curves_file(tmp_path / "high.json", high)]
+  lines = bench.ttf_table(files, [2, 3], 70).splitlines()
+  assert lines[0] == "| setting | seed 1 | seed 2 | seed 3 | mean (sd) |"
+  a, b = "hopper, CPU: 4 pairs, lr 0.1, σ 0.02", "hopper, CPU: 4 pairs, lr 0.1, σ 0.1"
+  assert f"| {a}: best post-evaluation at generation 2 | 10 | 20 | 30 | 20 (8) |" in lines
+  assert f"| {a}: at the end (generation) | 11 (3) | 21 (3) | 31 (3) | 21 (8) |" in lines
+  assert f"| {a}: behaviour 2 leaves the fall (70) at generation | 2 | never | 1 |  |" in lines
+  assert f"| {b}: best post-evaluation at generation 3 | 41 | 51 | – | 46 (5) |" in lines
+  assert f"| {b}: at the end (generation) | 41 (3) | 51 (3) | 60 (2) | 51 (8) |" in lines
+  assert f"- {a} against {b}, at generation 2 (3 and 3 seeds): U 0, p 0.1, effect -1.00" in lines
+  assert f"- {a} against {b}, at generation 3 (3 and 2 seeds): U 0, p 0.2, effect -1.00" in lines
+  assert f"- {a} against {b}, at the end (3 and 3 seeds): U 0, p 0.1, effect -1.00" in lines
+
+
+def test_table_refuses_bad_curves_files_in_one_line(tmp_path, monkeypatch, capsys):
+  """A missing file, a file that is not a curves file, the same seed of a setting twice, and --at 0 each end
+  the tool with exit code 2 and one line naming the bad value; so does a --seed list that --batch overlaps."""
+  one = _curves_file(tmp_path / "one.json", {"a": _run([None, 1.0], 0.02, 1)})
+  (tmp_path / "junk.json").write_text("[1, 2]")
+  cases = [
+    (["--table", str(tmp_path / "none.json")], f"--table {tmp_path / 'none.json'}: No such file or directory"),
+    (["--table", str(tmp_path / "junk.json")], f"--table {tmp_path / 'junk.json'}: not a ttf curves file (as --curves writes them): TypeError("),
+    (["--table", one, one], f"--table {one}: hopper, CPU: 4 pairs, lr 0.1, σ 0.02, seed 1 is in more than one curve; give each seed once"),
+    (["--table", one, "--at", "0"], "--at 0: must be ≥ 1 (a generation; the compiling one is 1)"),
+    (["--case", "ttf", "--seed", "1", "2", "--batch", "2"], "--seed 1 2 with --batch 2 trains seed 2 twice; give seeds at least --batch apart"),
+  ]
+  for argv, error in cases:
+    monkeypatch.setattr("sys.argv", ["bench.py", *argv])
+    with pytest.raises(SystemExit) as e:
+      bench.main()
+    last = capsys.readouterr().err.strip().splitlines()[-1]
+    assert e.value.code == 2 and last.startswith(f"bench.py: error: {error}"), last

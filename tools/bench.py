@@ -446,6 +446,74 @@ def plot_curves(curves_json: str, png: str) -> None:
   fig.savefig(png, dpi=120)
 
 
+def _ttf_setting(run: dict) -> str:
+  """A curve's setting: what it trained, less the seed and the batch it trained in."""
+  run = {**TTF_DEFAULTS, **run}
+  named = "".join(_TTF_LABELS[k].format(run[k]) + ", " for k in ("strategy", "network") if run[k] != TTF_DEFAULTS[k])
+  return f"{named}{run['pairs']} pairs, lr {run['lr']:g}, σ {run['sigma']:g}"
+
+
+def leaves_fall(curve: list, fall: float) -> int | None:
+  """The first generation from which behaviour 2's mean training return stays above `fall` (the study's mark
+  of the fall), None if its last generation is at or below it; raises if the curve holds no returns."""
+  b2 = [p[3][1] for p in curve]
+  for g in range(len(b2), 0, -1):
+    if b2[g - 1] <= fall:
+      return g + 1 if g < len(b2) else None
+  return 1
+
+
+def ttf_table(curves_json: list[str], at: list[int], fall: float) -> str:
+  """Saved ttf curves as a markdown table, one block of rows per setting (env, device, strategy, network,
+  pairs, lr, σ) and one column per seed: the best post-evaluation fitness at each generation of `at` and at
+  the end (with the generation it ended at; the compiling generation is generation 1), the generation
+  behaviour 2 leaves the fall (see leaves_fall; "–" for curves saved without returns), and each row's mean
+  (population sd, as the study's). Below it, Mann–Whitney U between every two settings with at least two
+  seeds each, at each generation of `at` and at the end. BENCHMARKS.md's ttf tables are its output."""
+  from warpevo.stats import Summary, compare
+
+  runs: dict[str, dict[int, dict]] = {}
+  for path in curves_json:
+    try:
+      with open(path) as f:
+        data = json.load(f)
+      saved = [(run.get("seed", TTF_DEFAULTS["seed"]), f"{data['env']}, {data['device']}: {_ttf_setting(run)}", run) for run in data["runs"].values()]
+    except OSError as e:
+      raise ValueError(f"--table {path}: {e.strerror}") from e
+    except (ValueError, KeyError, TypeError, AttributeError) as e:
+      raise ValueError(f"--table {path}: not a ttf curves file (as --curves writes them): {e!r}") from e
+    for seed, setting, run in saved:
+      if seed in runs.setdefault(setting, {}):
+        raise ValueError(f"--table {path}: {setting}, seed {seed} is in more than one curve; give each seed once")
+      runs[setting][seed] = run
+  seeds = sorted({s for by_seed in runs.values() for s in by_seed})
+  lines = ["| setting | " + " | ".join(f"seed {s}" for s in seeds) + " | mean (sd) |", "|---" * (len(seeds) + 2) + "|"]
+  values: dict[tuple[str, str], list[float]] = {}  # (setting, when) → the seeds' fitness then
+
+  def row(label: str, cells: dict[int, str], v: list[float] | None = None) -> None:
+    mean = f"{Summary.of(v).mean:.0f} ({Summary.of(v).sd:.0f})" if v else ""
+    lines.append(f"| {label} | " + " | ".join(cells.get(s, "") for s in seeds) + f" | {mean} |")
+
+  whens = [f"generation {g}" for g in at] + ["the end"]
+  for setting, by_seed in runs.items():
+    best = {s: [p[2] if p[2] is not None else -np.inf for p in r["curve"]] for s, r in by_seed.items()}
+    for g, when in zip(at, whens, strict=False):
+      values[setting, when] = [b[g - 1] for b in best.values() if len(b) >= g]
+      row(f"{setting}: best post-evaluation at {when}", {s: f"{b[g - 1]:.0f}" if len(b) >= g else "–" for s, b in best.items()}, values[setting, when])
+    values[setting, "the end"] = [b[-1] for b in best.values()]
+    row(f"{setting}: at the end (generation)", {s: f"{b[-1]:.0f} ({len(b)})" for s, b in best.items()}, values[setting, "the end"])
+    left = {s: leaves_fall(r["curve"], fall) if len(r["curve"][0]) > 3 else "–" for s, r in by_seed.items()}
+    row(f"{setting}: behaviour 2 leaves the fall ({fall:g}) at generation", {s: "never" if g is None else str(g) for s, g in left.items()})
+  lines.append("")
+  for a, b in itertools.combinations(runs, 2):
+    for when in whens:
+      if min(len(values[a, when]), len(values[b, when])) >= 2:
+        c = compare(values[a, when], values[b, when])
+        n = f"{len(values[a, when])} and {len(values[b, when])} seeds"
+        lines.append(f"- {a} against {b}, at {when} ({n}): U {c.u:g}, p {c.p:.2g}, effect {c.effect:+.2f}")
+  return "\n".join(lines)
+
+
 def main() -> None:
   p = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
   p.add_argument("--case", choices=("throughput", "study", "streams", "solver", "ttf"), nargs="+", default=["throughput"])
@@ -470,14 +538,29 @@ def main() -> None:
   p.add_argument("--levels", nargs="+", type=float, default=[1137.19, 1382.38], help="fitness levels (ttf; the study's Hopper means)")
   p.add_argument("--curves", help="write the ttf curves to this JSON file")
   p.add_argument("--plot", nargs=2, metavar=("CURVES_JSON", "PNG"), help="plot saved ttf curves and exit")
+  p.add_argument("--table", nargs="+", metavar="CURVES_JSON", help="tabulate saved ttf curves per setting and seed and exit")
+  p.add_argument("--at", nargs="+", type=int, default=[60], help="generations --table compares at")
+  p.add_argument("--fall", type=float, default=70.0, help="behaviour 2's training return below which --table counts it fallen")
   p.add_argument("--steps", type=int, default=50, help="control steps per timed graph")
   p.add_argument("--repeats", type=int, default=3)
   p.add_argument("--device", default="auto")
   a = p.parse_args()
   if a.batch < 1:
     p.error(f"--batch {a.batch}: must be ≥ 1 (replications side by side)")
+  trained = [s + i for s in a.seed for i in range(a.batch)]
+  if len(set(trained)) < len(trained):
+    twice = sorted({s for s in trained if trained.count(s) > 1})
+    p.error(f"--seed {' '.join(map(str, a.seed))} with --batch {a.batch} trains seed {twice[0]} twice; give seeds at least --batch apart")
   if a.plot:
     plot_curves(*a.plot)
+    return
+  if a.table:
+    if min(a.at) < 1:
+      p.error(f"--at {min(a.at)}: must be ≥ 1 (a generation; the compiling one is 1)")
+    try:
+      print(ttf_table(a.table, a.at, a.fall))
+    except ValueError as e:
+      p.error(str(e))
     return
   device = resolve(a.device)
   print(f"# device {device} {wp.get_device(device).name}", flush=True)
