@@ -138,15 +138,19 @@ def test_ttf_table_tabulates_each_seed_and_compares_settings(tmp_path, capsys):
 
 
 def test_table_refuses_bad_curves_files_in_one_line(tmp_path, monkeypatch, capsys):
-  """A missing file, a file that is not a curves file, the same seed of a setting twice, and --at 0 each end
-  the tool with exit code 2 and one line naming the bad value; so does a --seed list that --batch overlaps."""
+  """A missing file, a file that is not a curves file, the same seed of a setting twice, --at 0, values that
+  the training config refuses or that cannot count, and a --seed list that --batch overlaps each end the
+  tool with exit code 2 and one line naming the bad value, before any case runs."""
   one = _curves_file(tmp_path / "one.json", {"a": _run([None, 1.0], 0.02, 1)})
   (tmp_path / "junk.json").write_text("[1, 2]")
   cases = [
     (["--table", str(tmp_path / "none.json")], f"--table {tmp_path / 'none.json'}: No such file or directory"),
     (["--table", str(tmp_path / "junk.json")], f"--table {tmp_path / 'junk.json'}: not a ttf curves file (as --curves writes them): TypeError("),
     (["--table", one, one], f"--table {one}: hopper, CPU: 4 pairs, lr 0.1, σ 0.02, seed 1 is in more than one curve; give each seed once"),
-    (["--table", one, "--at", "0"], "--at 0: must be ≥ 1 (a generation; the compiling one is 1)"),
+    (["--table", one, "--at", "0"], "--at 0: must be ≥ 1"),
+    (["--case", "ttf", "--sigma", "0.1", "0"], "es.sigma=0.0 must be > 0 (bench.py's --sigma)"),
+    (["--case", "study", "--check-every", "0"], "rollout.check_every=0 must be > 0 (bench.py's --check-every)"),
+    (["--seconds", "-1"], "--seconds -1: must be ≥ 0"),
     (["--case", "ttf", "--seed", "1", "2", "--batch", "2"], "--seed 1 2 with --batch 2 trains seed 2 twice; give seeds at least --batch apart"),
   ]
   for argv, error in cases:

@@ -49,7 +49,19 @@ import warp as wp
 from scipy import stats
 
 from warpevo import resume
-from warpevo.config import NETWORK_TYPES, STRATEGIES, Config, EnvConfig, ESConfig, NetworkConfig, PhysicsConfig, RolloutConfig, StrategyConfig, from_dict
+from warpevo.config import (
+  NETWORK_TYPES,
+  STRATEGIES,
+  Config,
+  EnvConfig,
+  ESConfig,
+  NetworkConfig,
+  PhysicsConfig,
+  RolloutConfig,
+  StrategyConfig,
+  from_dict,
+  validate,
+)
 from warpevo.device import resolve
 from warpevo.envs import get_env
 from warpevo.network import NetworkSpec
@@ -514,6 +526,39 @@ def ttf_table(curves_json: list[str], at: list[int], fall: float) -> str:
   return "\n".join(lines)
 
 
+_OPTION_OF = {
+  "replications": "--replications",
+  "es.pairs": "--pairs",
+  "rollout.check_every": "--check-every",
+  "rollout.streams": "--streams",
+  "es.lr": "--lr",
+  "es.sigma": "--sigma",
+}
+"""The config key each option of the study and ttf cases sets (what validate's errors name)."""
+
+
+def option_error(a: argparse.Namespace) -> str | None:
+  """The first bad value among the parsed options as a one-line error, before any case runs (so none loses
+  what an earlier one measured): counts below 1, a negative --seconds, or a setting the study and ttf cases
+  would train that warpevo.config.validate refuses (its ranges, the training CLI's)."""
+  counts = {"--nworld": a.nworld, "--generations": [a.generations], "--iterations": a.iterations, "--episodes": [a.episodes], "--batch": [a.batch]}
+  counts |= {"--at": a.at, "--steps": [a.steps], "--repeats": [a.repeats]}
+  for option, values in counts.items():
+    for v in values:
+      if v < 1:
+        return f"{option} {v}: must be ≥ 1"
+  if a.seconds < 0:
+    return f"--seconds {a.seconds:g}: must be ≥ 0"
+  for R, pairs, k, streams, lr, sigma in itertools.product(a.replications, a.pairs, a.check_every, a.streams, a.lr, a.sigma):
+    cfg = study_config(a.env[0], R, pairs, "cpu", lr=lr, sigma=sigma)
+    cfg.rollout.check_every, cfg.rollout.streams = k, streams
+    try:
+      validate(cfg)
+    except ValueError as e:
+      return f"{e} (bench.py's {_OPTION_OF[str(e).split('=')[0]]})"
+  return None
+
+
 def main() -> None:
   p = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
   p.add_argument("--case", choices=("throughput", "study", "streams", "solver", "ttf"), nargs="+", default=["throughput"])
@@ -545,8 +590,9 @@ def main() -> None:
   p.add_argument("--repeats", type=int, default=3)
   p.add_argument("--device", default="auto")
   a = p.parse_args()
-  if a.batch < 1:
-    p.error(f"--batch {a.batch}: must be ≥ 1 (replications side by side)")
+  error = option_error(a)
+  if error:
+    p.error(error)
   trained = [s + i for s in a.seed for i in range(a.batch)]
   if len(set(trained)) < len(trained):
     twice = sorted({s for s in trained if trained.count(s) > 1})
@@ -555,8 +601,6 @@ def main() -> None:
     plot_curves(*a.plot)
     return
   if a.table:
-    if min(a.at) < 1:
-      p.error(f"--at {min(a.at)}: must be ≥ 1 (a generation; the compiling one is 1)")
     try:
       print(ttf_table(a.table, a.at, a.fall))
     except ValueError as e:
