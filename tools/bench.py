@@ -24,13 +24,16 @@ Prints ``case.metric value`` lines. Cases:
   generation's training return per behaviour; ``--plot`` draws them). Strategy 2 and the standard network
   at σ 0.02, seed 1, unless ``--strategy``, ``--network``, ``--sigma``, ``--seed`` say otherwise.
   ``--batch R`` trains R seeds from each ``--seed`` side by side, each as it would alone: many seeds'
-  fitness per generation in one run's device time, on a batch's slower clock.
-Compile time is reported apart (``*.compile_s``).
+  fitness per generation in one run's device time, on a batch's slower clock. ``--table`` tabulates saved
+  curves per setting and seed (fitness at ``--at`` generations and at the end, when behaviour 2 leaves the
+  fall, Mann–Whitney U between settings), as BENCHMARKS.md's ttf tables show them.
+Compile time is reported apart (``*.compile_s``). Every option is checked before any case runs.
 
   python tools/bench.py --case throughput --env hopper ant --nworld 1024 8192
   python tools/bench.py --case study --replications 1 11 22 64 --generations 5
   python tools/bench.py --case solver --run runs/h11 --iterations 10 4 3 2 --episodes 20
   python tools/bench.py --case ttf --pairs 256 1024 4096 --lr 0.03 --seconds 60 --curves ttf.json
+  python tools/bench.py --table ttf.json --at 20 40 60
 """
 
 from __future__ import annotations
