@@ -269,7 +269,10 @@ def test_study_segment_chains_calls_and_keeps_going_past_a_finished_condition(tm
     return [[g["generation"] for g in read(str(tmp_path / d / name / f"seed_{s}.mcap")).generations] for s in SEEDS]
 
   (tmp_path / "none").mkdir()
-  assert call("none", "s1", 3).returncode == 0
+  # wall_limit counts from the built batch, its first control steps' capture included: 10 s leaves a (two
+  # generations of 20 steps) time to finish on a loaded 2-core machine, where 3 s once did not (a CI clone
+  # beside two trainings); a replication between generations at the limit starts no other.
+  assert call("none", "s1", 10).returncode == 0
   first = generations("s1", "b")
   second = call("s1", "s2", 2)
   assert second.returncode == 0 and "a: finished, not trained" in second.stdout, second.stderr[-2000:]
