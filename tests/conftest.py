@@ -53,3 +53,23 @@ def hopper4():
 @pytest.fixture(scope="session")
 def ant4():
   return make_rollout("ant", 4)
+
+
+def one_done_at_resume(cfg, device: str):
+  """A Trainer of cfg (three replications) resumed with its second replication already at cfg's limit and
+  the others at generation 2 — restored before the batch is built, as a resumed run is — and the
+  uninterrupted run of cfg it was restored from."""
+  import dataclasses
+
+  from warpevo import checkpoint
+  from warpevo.trainer import Trainer
+
+  full = Trainer(cfg, device)
+  full.run()
+  early = Trainer(dataclasses.replace(cfg, max_generations=2), device)
+  early.run()
+  t = Trainer(cfg, device)
+  for rep, src in zip(t.reps, (early.reps[0], full.reps[1], early.reps[2]), strict=True):
+    checkpoint.restore(rep, checkpoint.to_message(src))
+    rep.training = not rep.out_of_budget()
+  return t, full

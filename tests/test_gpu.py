@@ -3,7 +3,7 @@ runs end to end. Marked ``gpu``: skipped without a CUDA device."""
 
 import numpy as np
 import pytest
-from conftest import make_rollout, random_params
+from conftest import make_rollout, one_done_at_resume, random_params
 
 from warpevo.config import Config, EnvConfig, StrategyConfig
 from warpevo.trainer import Runner, Trainer
@@ -85,20 +85,9 @@ def test_narrow_slot_on_cuda():
   """A replication already at its limit when the batch is built gets a narrow slot (its two best-policy
   episodes, not a generation's worlds) inside the captured graph; the others train to their limit beside
   it, it trains nothing more, and every replication's best policy's episodes come out."""
-  import dataclasses
-
-  from warpevo import checkpoint
-
   cfg = Config(env=EnvConfig(name="hopper", max_steps=60), strategy=StrategyConfig(name="paired"), replications=3, max_generations=4, device="cuda:0", seed=5)
   cfg.es.pairs = 3
-  early = Trainer(dataclasses.replace(cfg, max_generations=2), "cuda:0")
-  early.run()
-  done = Trainer(cfg, "cuda:0")
-  done.run()
-  t = Trainer(cfg, "cuda:0")
-  for rep, src in zip(t.reps, (early.reps[0], done.reps[1], early.reps[2])):  # seed 6 already at generation 4
-    checkpoint.restore(rep, checkpoint.to_message(src))
-    rep.training = not rep.out_of_budget()
+  t, done = one_done_at_resume(cfg, "cuda:0")  # seed 6 already at generation 4
   full = done.slots[0].hi - done.slots[0].lo
   assert t.rollout.nworld == 2 * full + 2 and [s.hi - s.lo for s in t.slots] == [full, 2, full] and t.rollout.use_graph
   steps6 = t.reps[1].steps

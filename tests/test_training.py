@@ -4,6 +4,7 @@ import dataclasses
 
 import numpy as np
 import pytest
+from conftest import one_done_at_resume
 
 from warpevo.config import Config, EnvConfig, StrategyConfig
 from warpevo.es import openai
@@ -77,17 +78,7 @@ def test_a_replication_done_at_resume_gets_a_narrow_slot_and_the_others_end_as_t
   """Resumed with one replication already at its limit (nothing pending), the batch is built after the
   restore and gives that one BEHAVIOURS worlds instead of a generation's; the others end exactly as
   uninterrupted, and its best policy's episodes still come out."""
-  from warpevo import checkpoint
-
-  cfg = small(replications=3, seed=5)
-  ref = Trainer(dataclasses.replace(cfg, max_generations=4), "cpu")
-  history(ref)
-  early = Trainer(dataclasses.replace(cfg, max_generations=2), "cpu")
-  history(early)
-  t = Trainer(dataclasses.replace(cfg, max_generations=4), "cpu")
-  for rep, src in zip(t.reps, (early.reps[0], ref.reps[1], early.reps[2])):  # seed 6 already at generation 4
-    checkpoint.restore(rep, checkpoint.to_message(src))
-    rep.training = not rep.out_of_budget()
+  t, ref = one_done_at_resume(dataclasses.replace(small(replications=3, seed=5), max_generations=4), "cpu")  # seed 6 at generation 4
   assert [r.active for r in t.reps] == [True, False, True]
   full = ref.slots[0].hi - ref.slots[0].lo
   assert t.rollout.nworld == 2 * full + 2 and [s.hi - s.lo for s in t.slots] == [full, 2, full]
