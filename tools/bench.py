@@ -506,7 +506,8 @@ def ttf_table(curves_json: list[str], at: list[int], fall: float) -> str:
   values: dict[tuple[str, str], list[float]] = {}  # (setting, when) → the seeds' fitness then
 
   def row(label: str, cells: dict[int, str], v: list[float] | None = None) -> None:
-    mean = f"{Summary.of(v).mean:.0f} ({Summary.of(v).sd:.0f})" if v else ""
+    summary = Summary.of(v) if v else None
+    mean = f"{summary.mean:.0f} ({summary.sd:.0f})" if summary else ""
     lines.append(f"| {label} | " + " | ".join(cells.get(s, "") for s in seeds) + f" | {mean} |")
 
   whens = [f"generation {g}" for g in at] + ["the end"]
@@ -542,8 +543,9 @@ _OPTION_OF = {
 
 def option_error(a: argparse.Namespace) -> str | None:
   """The first bad value among the parsed options as a one-line error, before any case runs (so none loses
-  what an earlier one measured): counts below 1, a negative --seconds, or a setting the study and ttf cases
-  would train that warpevo.config.validate refuses (its ranges, the training CLI's)."""
+  what an earlier one measured): counts below 1, a negative --seconds, a seed that --seed and --batch would
+  train twice (its curve overwritten), or a setting the study and ttf cases would train that
+  warpevo.config.validate refuses (its ranges, the training CLI's)."""
   counts = {"--nworld": a.nworld, "--generations": [a.generations], "--iterations": a.iterations, "--episodes": [a.episodes], "--batch": [a.batch]}
   counts |= {"--at": a.at, "--steps": [a.steps], "--repeats": [a.repeats]}
   for option, values in counts.items():
@@ -552,6 +554,10 @@ def option_error(a: argparse.Namespace) -> str | None:
         return f"{option} {v}: must be ≥ 1"
   if a.seconds < 0:
     return f"--seconds {a.seconds:g}: must be ≥ 0"
+  trained = [s + i for s in a.seed for i in range(a.batch)]
+  twice = sorted({s for s in trained if trained.count(s) > 1})
+  if twice:
+    return f"--seed {' '.join(map(str, a.seed))} with --batch {a.batch} trains seed {twice[0]} twice; give seeds at least --batch apart"
   for R, pairs, k, streams, lr, sigma in itertools.product(a.replications, a.pairs, a.check_every, a.streams, a.lr, a.sigma):
     cfg = study_config(a.env[0], R, pairs, "cpu", lr=lr, sigma=sigma)
     cfg.rollout.check_every, cfg.rollout.streams = k, streams
@@ -596,10 +602,6 @@ def main() -> None:
   error = option_error(a)
   if error:
     p.error(error)
-  trained = [s + i for s in a.seed for i in range(a.batch)]
-  if len(set(trained)) < len(trained):
-    twice = sorted({s for s in trained if trained.count(s) > 1})
-    p.error(f"--seed {' '.join(map(str, a.seed))} with --batch {a.batch} trains seed {twice[0]} twice; give seeds at least --batch apart")
   if a.plot:
     plot_curves(*a.plot)
     return
