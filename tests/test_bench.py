@@ -119,19 +119,21 @@ def _run(best: list, sigma: float, seed: int, b2: list | None = None) -> dict:
 
 def test_ttf_table_tabulates_each_seed_and_compares_settings(tmp_path, capsys):
   """Three seeds at σ 0.02 (one file) and three at σ 0.1 (another, one seed ending early): the fitness at a
-  generation and at the end with the mean (population sd), behaviour 2's way out of the fall, and the exact
-  Mann–Whitney U of σ 0.02 against σ 0.1 (every σ 0.1 seed higher: U 0, p 2/20, effect −1)."""
+  generation and at the end with the mean (population sd), "–" at generation 1 (no post-evaluation yet, so
+  no mean and no U), behaviour 2's way out of the fall, and the exact Mann–Whitney U of σ 0.02 against σ 0.1 (every σ 0.1 seed higher: U 0, p 2/20, effect −1)."""
   low = {f"a{s}": _run([None, v, v + 1], 0.02, s, b2) for s, v, b2 in ((1, 10, [50, 80, 90]), (2, 20, [80, 60, 50]), (3, 30, None))}
   high = {f"b{s}": _run([None, v, v + 1][:n], 0.1, s) for s, v, n in ((1, 40, 3), (2, 50, 3), (3, 60, 2))}
   files = [_curves_file(tmp_path / "low.json", low), _curves_file(tmp_path / "high.json", high)]
-  lines = bench.ttf_table(files, [2, 3], 70).splitlines()
+  lines = bench.ttf_table(files, [1, 2, 3], 70).splitlines()
   assert lines[0] == "| setting | seed 1 | seed 2 | seed 3 | mean (sd) |"
   a, b = "hopper, CPU: 4 pairs, lr 0.1, σ 0.02", "hopper, CPU: 4 pairs, lr 0.1, σ 0.1"
+  assert f"| {a}: best post-evaluation at generation 1 | – | – | – |  |" in lines
   assert f"| {a}: best post-evaluation at generation 2 | 10 | 20 | 30 | 20 (8) |" in lines
   assert f"| {a}: at the end (generation) | 11 (3) | 21 (3) | 31 (3) | 21 (8) |" in lines
   assert f"| {a}: behaviour 2 leaves the fall (70) at generation | 2 | never | 1 |  |" in lines
   assert f"| {b}: best post-evaluation at generation 3 | 41 | 51 | – | 46 (5) |" in lines
   assert f"| {b}: at the end (generation) | 41 (3) | 51 (3) | 60 (2) | 51 (8) |" in lines
+  assert not any("at generation 1 (" in line for line in lines)
   assert f"- {a} against {b}, at generation 2 (3 and 3 seeds): U 0, p 0.1, effect -1.00" in lines
   assert f"- {a} against {b}, at generation 3 (3 and 2 seeds): U 0, p 0.2, effect -1.00" in lines
   assert f"- {a} against {b}, at the end (3 and 3 seeds): U 0, p 0.1, effect -1.00" in lines

@@ -478,6 +478,12 @@ def leaves_fall(curve: list, fall: float) -> int | None:
   return 1
 
 
+def _fitness_cell(fitness: float | None) -> str:
+  """A table cell for a best post-evaluation fitness: "–" where there is none (the curve had ended, or no
+  post-evaluation had run yet)."""
+  return "–" if fitness is None else f"{fitness:.0f}"
+
+
 def ttf_table(curves_json: list[str], at: list[int], fall: float) -> str:
   """Saved ttf curves as a markdown table, one block of rows per setting (env, device, strategy, network,
   pairs, lr, σ) and one column per seed: the best post-evaluation fitness at each generation of `at` and at
@@ -512,12 +518,13 @@ def ttf_table(curves_json: list[str], at: list[int], fall: float) -> str:
 
   whens = [f"generation {g}" for g in at] + ["the end"]
   for setting, by_seed in runs.items():
-    best = {s: [p[2] if p[2] is not None else -np.inf for p in r["curve"]] for s, r in by_seed.items()}
+    best = {s: [p[2] for p in r["curve"]] for s, r in by_seed.items()}  # None before the first post-evaluation
     for g, when in zip(at, whens, strict=False):
-      values[setting, when] = [b[g - 1] for b in best.values() if len(b) >= g]
-      row(f"{setting}: best post-evaluation at {when}", {s: f"{b[g - 1]:.0f}" if len(b) >= g else "–" for s, b in best.items()}, values[setting, when])
-    values[setting, "the end"] = [b[-1] for b in best.values()]
-    row(f"{setting}: at the end (generation)", {s: f"{b[-1]:.0f} ({len(b)})" for s, b in best.items()}, values[setting, "the end"])
+      then = {s: b[g - 1] for s, b in best.items() if len(b) >= g}
+      values[setting, when] = [v for v in then.values() if v is not None]
+      row(f"{setting}: best post-evaluation at {when}", {s: _fitness_cell(then.get(s)) for s in best}, values[setting, when])
+    values[setting, "the end"] = [b[-1] for b in best.values() if b[-1] is not None]
+    row(f"{setting}: at the end (generation)", {s: f"{_fitness_cell(b[-1])} ({len(b)})" for s, b in best.items()}, values[setting, "the end"])
     left = {s: leaves_fall(r["curve"], fall) if len(r["curve"][0]) > 3 else "–" for s, r in by_seed.items()}
     row(f"{setting}: behaviour 2 leaves the fall ({fall:g}) at generation", {s: "never" if g is None else str(g) for s, g in left.items()})
   lines.append("")
