@@ -1,6 +1,7 @@
 """Shared fixtures. Tests run on Warp's CPU device (CUDA tests are marked ``gpu`` and skip without one);
 kernels compile once per process into a cache under .cache/ (override with WARP_CACHE_PATH)."""
 
+import dataclasses
 import os
 from pathlib import Path
 
@@ -13,10 +14,12 @@ import pytest  # noqa: E402
 import warp as wp  # noqa: E402
 
 import warpevo.device  # noqa: E402,F401  (configures Warp's logging)
+from warpevo import checkpoint  # noqa: E402
 from warpevo.config import EnvConfig, NetworkConfig, PhysicsConfig, RolloutConfig  # noqa: E402
 from warpevo.envs import get_env  # noqa: E402
 from warpevo.network import NetworkSpec  # noqa: E402
 from warpevo.rollout import Rollout  # noqa: E402
+from warpevo.trainer import Trainer  # noqa: E402
 
 HAS_CUDA = wp.get_cuda_device_count() > 0
 
@@ -59,11 +62,6 @@ def one_done_at_resume(cfg, device: str):
   """A Trainer of cfg (three replications) resumed with its second replication already at cfg's limit and
   the others at generation 2 — restored before the batch is built, as a resumed run is — and the
   uninterrupted run of cfg it was restored from."""
-  import dataclasses
-
-  from warpevo import checkpoint
-  from warpevo.trainer import Trainer
-
   full = Trainer(cfg, device)
   full.run()
   early = Trainer(dataclasses.replace(cfg, max_generations=2), device)

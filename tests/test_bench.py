@@ -120,7 +120,8 @@ def _run(best: list, sigma: float, seed: int, b2: list | None = None) -> dict:
 def test_ttf_table_tabulates_each_seed_and_compares_settings(tmp_path, capsys):
   """Three seeds at σ 0.02 (one file) and three at σ 0.1 (another, one seed ending early): the fitness at a
   generation and at the end with the mean (population sd), "–" at generation 1 (no post-evaluation yet, so
-  no mean and no U), behaviour 2's way out of the fall, and the exact Mann–Whitney U of σ 0.02 against σ 0.1 (every σ 0.1 seed higher: U 0, p 2/20, effect −1)."""
+  no mean and no U), behaviour 2's way out of the fall, and the exact Mann–Whitney U of σ 0.02 against
+  σ 0.1 (every σ 0.1 seed higher: U 0, p 2/20, effect −1)."""
   low = {f"a{s}": _run([None, v, v + 1], 0.02, s, b2) for s, v, b2 in ((1, 10, [50, 80, 90]), (2, 20, [80, 60, 50]), (3, 30, None))}
   high = {f"b{s}": _run([None, v, v + 1][:n], 0.1, s) for s, v, n in ((1, 40, 3), (2, 50, 3), (3, 60, 2))}
   files = [_curves_file(tmp_path / "low.json", low), _curves_file(tmp_path / "high.json", high)]
