@@ -157,9 +157,9 @@ def _tabled(g):
   return state._row(0, g)[1:-1]
 
 
-def test_a_saved_state_restores_the_run_and_continues_as_its_run_dir(finished, tmp_path):
-  """save/restore (warpevo.state): the restored logs hold the run's config, its generations' tabled fields and
-  its last checkpoint; continued through the state's stub and saved, then restored and resumed, the run ends
+def test_a_saved_state_restores_the_run_and_continues_as_its_run_dir(finished, tmp_path, capsys):
+  """save/restore (warpevo.state): progress counts each table's steps; the restored logs hold the run's config,
+  its generations' tabled fields and its last checkpoint; continued through the state's stub and saved, then restored and resumed, the run ends
   where resuming the run dir itself does."""
   st, direct = tmp_path / "state", tmp_path / "direct"
   assert carry_tool.main(["save", str(finished), str(st)]) == 0
@@ -175,6 +175,15 @@ def test_a_saved_state_restores_the_run_and_continues_as_its_run_dir(finished, t
   assert state.save(str(segment), str(st)) == str(st / "history" / "0002.csv.xz")
   rows = lzma.decompress((st / "history" / "0002.csv.xz").read_bytes()).decode().splitlines()
   assert rows[0].split(",") == list(state.HISTORY) and [r.split(",")[:2] for r in rows[1:]] == [[str(s), str(g)] for s in SEEDS for g in (5, 6, 7)]
+  prog, budget = state.progress(str(st)), read(str(finished / "seed_1.mcap")).config["budget_steps"]
+  after = [{s: read(str(d / f"seed_{s}.mcap")).generations[-1]["steps"] for s in SEEDS} for d in (finished, segment)]
+  assert (prog.budget, prog.tables, prog.steps) == (budget, ["0001", "0002"], after)
+  assert prog.fraction(1) == sum(after[1].values()) / (2 * budget) and prog.left(1) == 2 * budget - sum(after[1].values())
+  capsys.readouterr()
+  assert carry_tool.main(["progress", str(st)]) == 0
+  out = capsys.readouterr().out.splitlines()
+  assert out[:3] == ["table state", f"0001  {prog.fraction(0):>5.1%}", f"0002  {prog.fraction(1):>5.1%}"]
+  assert out[-1] == f"all 1: {prog.left(1) / 1e9:.2f}G steps left"
 
   shutil.copytree(finished, direct)
   _resume(direct, "max_generations=7")
@@ -197,7 +206,7 @@ def test_a_saved_state_restores_the_run_and_continues_as_its_run_dir(finished, t
     assert _no_clocks(got.checkpoints[-1]) == _no_clocks(want.checkpoints[-1]) and got.summary["generations"] == 9
 
 
-def test_save_refuses_what_does_not_continue_and_restore_a_gap(finished, tmp_path):
+def test_save_refuses_what_does_not_continue_and_restore_a_gap(finished, tmp_path, capsys):
   st, other, restored = tmp_path / "state", tmp_path / "other", tmp_path / "restored"
   shutil.copytree(finished, other)
   _resume(other, "max_generations=6")  # continued from the run dir, not from the state's stub
@@ -215,6 +224,11 @@ def test_save_refuses_what_does_not_continue_and_restore_a_gap(finished, tmp_pat
   ):
     state.save(str(stub), str(st))
   assert {p.relative_to(st): p.read_bytes() for p in st.rglob("*") if p.is_file()} == before
+  assert carry_tool.main(["progress", str(restored)]) == 2
+  assert (
+    capsys.readouterr().err
+    == f"warpevo-carry: error: progress: {str(restored)!r} holds no saved state (stub/ and history/, as warpevo-carry save writes them)\n"
+  )
   (st / "history" / "0001.csv.xz").rename(st / "history" / "0007.csv.bak")
   with pytest.raises(ValueError, match=r"history of seed 1 is not generations 1–4 \(its stub's checkpoint\) but 0 rows"):
     state.restore(str(st), str(restored))

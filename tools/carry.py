@@ -4,6 +4,9 @@
 checkpoint) that ``warpevo-train resume=STUB_DIR`` continues exactly as it would RUN_DIR.
 ``warpevo-carry merge STUB_DIR RUN_DIR`` joins what the stub trained there back onto RUN_DIR's full logs
 (and its summary.json), as if RUN_DIR itself had been resumed. Merging the same stub twice changes nothing.
+``warpevo-carry save``/``restore`` keep a run dir in a small state dir that git can hold (``warpevo.state``);
+``warpevo-carry progress STATE_DIR…`` says, from their history tables alone, how far each state had got toward
+its budget after each saved table (a state's tables are numbered from its own first save).
 ``warpevo-carry compact RUN_DIR`` rewrites its logs, same messages, in full-size chunks (training closes one
 per generation): a third of the bytes for the generations, e.g. before a stub dir travels back.
 
@@ -12,6 +15,7 @@ per generation): a third of the bytes for the generations, e.g. before a stub di
   warpevo-carry merge /path/from/the/device/h11 runs/h11
   warpevo-carry save runs/seg1/hopper_paired_standard study/hopper_paired_standard
   warpevo-carry restore study/hopper_paired_standard runs/study/hopper_paired_standard
+  warpevo-carry progress study/hopper_*
 """
 
 from __future__ import annotations
@@ -28,7 +32,28 @@ COMMANDS = {
   "compact": ("rewrite RUN_DIR's logs in full-size chunks", ("run_dir",)),
   "save": ("add what SEGMENT_DIR trained to STATE_DIR (its stub and a history table)", ("segment_dir", "state_dir")),
   "restore": ("write the run dir STATE_DIR holds into the new or empty RUN_DIR", ("state_dir", "run_dir")),
+  "progress": ("how far each STATE_DIR got toward its budget after each of its history tables", ("state_dirs",)),
 }
+
+
+def progress_lines(state_dirs: list[str]) -> list[str]:
+  """A table (a row per history table, a column per state: the share of its budget trained after it), then a
+  line per state on where its last table left it, and the steps all of them still have to train."""
+  got = {d.rstrip("/"): state.progress(d) for d in state_dirs}
+  names = {d: os.path.basename(d) for d in got}
+  tables = sorted({t for p in got.values() for t in p.tables})
+  lines = [" ".join(["table", *names.values()])]
+  for t in tables:
+    cells = (f"{p.fraction(p.tables.index(t)):.1%}" if t in p.tables else "-" for p in got.values())
+    lines.append(" ".join([f"{t:<5}", *(f"{c:>{len(names[d])}}" for d, c in zip(got, cells, strict=True))]))
+  for d, p in got.items():
+    least = min(p.steps[-1].values())
+    lines.append(
+      f"{d}: {len(p.steps[-1])} replications of {p.budget / 1e6:g}M steps; after {p.tables[-1]}: {p.fraction(-1):.1%}, "
+      f"the least trained at {least / 1e6:.2f}M steps, {p.left(-1) / 1e9:.2f}G steps left"
+    )
+  lines.append(f"all {len(got)}: {sum(p.left(-1) for p in got.values()) / 1e9:.2f}G steps left")
+  return lines
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -37,7 +62,7 @@ def main(argv: list[str] | None = None) -> int:
   for name, (what, args) in COMMANDS.items():
     sp = sub.add_parser(name, help=what)
     for arg in args:
-      sp.add_argument(arg)
+      sp.add_argument(arg, nargs="+" if arg.endswith("s") else None)
   a = p.parse_args(argv)
   try:
     if a.command == "stub":
@@ -52,6 +77,8 @@ def main(argv: list[str] | None = None) -> int:
     elif a.command == "restore":
       paths = state.restore(a.state_dir, a.run_dir)
       print(f"restored {len(paths)} logs into {a.run_dir}")
+    elif a.command == "progress":
+      print("\n".join(progress_lines(a.state_dirs)))
     else:
       paths = carry.merge(a.stub_dir, a.run_dir)
       print(f"merged {len(paths)} logs into {a.run_dir}" + ("" if paths else " (nothing new: merged before)"))

@@ -6,7 +6,8 @@ of issue #7, 20 replications each: 40 MB of logs at 10–20% of their budgets). 
 continuation need is smaller: the stub (each replication's /run message and last checkpoint, ``carry.stub``:
 ~65 KB a replication, replaced at each save) and its generations' statistics (``HISTORY``: ~75 B a
 generation in CSV, ~22 B in xz), one table per saved segment, never rewritten. ``save`` adds a trained segment
-to a state dir (``stub/``, ``history/0001.csv.xz``, …); ``restore`` writes a run dir from it whose logs hold the /run
+to a state dir (``stub/``, ``history/0001.csv.xz``, …); ``progress`` says how far each saved table took it
+toward its budget; ``restore`` writes a run dir from it whose logs hold the /run
 message, every generation (the tabled fields: the study's statistic in full, the others to six significant
 digits; the rest null or empty) and the last checkpoint: warpevo-report, warpevo-inspect and warpevo-replay
 read it, ``resume=`` continues it, and its logs say they were restored (metadata ``warpevo.restored``).
@@ -18,6 +19,7 @@ import csv
 import lzma
 import os
 import shutil
+from dataclasses import dataclass
 from pathlib import Path
 
 from . import carry, resume
@@ -60,6 +62,49 @@ def _generation(row: dict) -> dict:
 
 def _history(state_dir: Path) -> list[Path]:
   return sorted((state_dir / "history").glob("[0-9][0-9][0-9][0-9]" + TABLE))
+
+
+def _stubs(state: Path, who: str) -> dict:
+  if not (state / "stub").is_dir():
+    raise ValueError(f"{who}: {str(state)!r} holds no saved state (stub/ and history/, as warpevo-carry save writes them)")
+  return resume.load(str(state / "stub"), who=who)
+
+
+def _rows(table: Path):
+  with lzma.open(table, "rt", newline="") as f:
+    yield from csv.DictReader(f)
+
+
+@dataclass
+class Progress:
+  """How far a state's replications got after each of its history tables: ``steps[k][seed]``, the steps
+  seed had trained once ``tables[k]`` was saved (each replication's budget: ``budget``)."""
+
+  budget: int
+  tables: list[str]
+  steps: list[dict[int, int]]
+
+  def fraction(self, k: int) -> float:
+    """The share of the replications' budgets trained after table k (as warpevo-inspect's last line)."""
+    return sum(self.steps[k].values()) / (self.budget * len(self.steps[k]))
+
+  def left(self, k: int) -> int:
+    """The steps the replications still had to train to their budgets after table k."""
+    return sum(max(0, self.budget - s) for s in self.steps[k].values())
+
+
+def progress(state_dir: str) -> Progress:
+  """``state_dir``'s progress toward its budget, table by table (its tables alone: nothing is restored)."""
+  state = Path(state_dir)
+  stubs = _stubs(state, "progress")
+  steps: dict[int, int] = dict.fromkeys(stubs, 0)
+  tables, after = [], []
+  for table in _history(state):
+    for row in _rows(table):
+      steps[int(row["seed"])] = int(row["steps"])
+    tables.append(table.name.removesuffix(TABLE))
+    after.append(dict(steps))
+  return Progress(next(iter(stubs.values())).config["budget_steps"], tables, after)
 
 
 def save(segment_dir: str, state_dir: str) -> str | None:
@@ -111,14 +156,11 @@ def save(segment_dir: str, state_dir: str) -> str | None:
 def restore(state_dir: str, run_dir: str) -> list[str]:
   """Writes the run dir that ``state_dir`` holds into the new or empty ``run_dir``; returns its logs."""
   state = Path(state_dir)
-  if not (state / "stub").is_dir():
-    raise ValueError(f"restore: {state_dir!r} holds no saved state (stub/ and history/, as warpevo-carry save writes them)")
-  stubs = resume.load(str(state / "stub"), who="restore")
+  stubs = _stubs(state, "restore")
   rows: dict[int, list[dict]] = {seed: [] for seed in stubs}
   for table in _history(state):
-    with lzma.open(table, "rt", newline="") as f:
-      for row in csv.DictReader(f):
-        rows.setdefault(int(row.pop("seed")), []).append(row)
+    for row in _rows(table):
+      rows.setdefault(int(row.pop("seed")), []).append(row)
   for seed, rec in stubs.items():
     have, last = [int(r["generation"]) for r in rows[seed]], rec.checkpoints[-1]["generation"]
     if have != list(range(1, last + 1)):
