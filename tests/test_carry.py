@@ -235,6 +235,28 @@ def test_save_refuses_what_does_not_continue_and_restore_a_gap(finished, tmp_pat
   assert not restored.exists()
 
 
+def test_save_numbers_a_table_by_the_study_s_save(finished, tmp_path, capsys):
+  """save --table N: a condition that sat out saves keeps its tables numbered by the study's; a number not
+  after the state's last table is refused before anything is written; restore and progress read the gap."""
+  st, restored = tmp_path / "state", tmp_path / "restored"
+  assert carry_tool.main(["save", str(finished), str(st), "--table", "3"]) == 0
+  segment = tmp_path / "segment"
+  shutil.copytree(st / "stub", segment)
+  _resume(segment, "max_generations=6")
+  before = {p.relative_to(st): p.read_bytes() for p in st.rglob("*") if p.is_file()}
+  capsys.readouterr()
+  assert carry_tool.main(["save", str(segment), str(st), "--table", "3"]) == 2
+  assert capsys.readouterr().err == f"warpevo-carry: error: save: table number 3 is not in 4–9999 (after {str(st)!r}'s last table, 0003)\n"
+  assert {p.relative_to(st): p.read_bytes() for p in st.rglob("*") if p.is_file()} == before
+  assert state.save(str(segment), str(st), 5) == str(st / "history" / "0005.csv.xz")
+  assert state.save(str(segment), str(st), 5) is None  # held already: the same number again writes nothing
+  assert state.progress(str(st)).tables == ["0003", "0005"]
+  state.restore(str(st), str(restored))
+  for s in SEEDS:
+    got, want = read(str(restored / f"seed_{s}.mcap")), read(str(segment / f"seed_{s}.mcap"))
+    assert [g["generation"] for g in got.generations] == list(range(1, 7)) and _no_clocks(got.checkpoints) == _no_clocks([want.checkpoints[-1]])
+
+
 def test_segment_stats_counts_what_a_segment_added(finished, tmp_path, capsys):
   """tools/segment_stats: a run from scratch counts all it trained; a stub resumed, only what came after the stub."""
   from warpevo.tools import segment_stats
@@ -265,7 +287,7 @@ def test_study_segment_chains_calls_and_keeps_going_past_a_finished_condition(tm
   """tools/study_segment.sh as a session runs it: a first call trains two conditions from scratch (one
   shared batch) until one of them finishes; a second starts from the first's run dirs and trains only the
   other, copying the finished one as it is; joined up, saved and restored by tools/study_home.sh, each holds
-  every generation once. With an
+  every generation once, its table numbered by the study's save (one sat out the first). With an
   override the finished one is tried too and refused before anything trains (exit 2, naming it); the
   copies come out as they started."""
   conditions = tmp_path / "conditions.txt"
@@ -294,13 +316,18 @@ def test_study_segment_chains_calls_and_keeps_going_past_a_finished_condition(tm
   home_conditions = tmp_path / "home.txt"  # and one condition no segment holds
   home_conditions.write_text(conditions.read_text() + f"c {common}\n")
   home = os.path.join(os.path.dirname(script), "study_home.sh")
-  back = subprocess.run(
-    ["bash", home, str(home_conditions), str(tmp_path / "state"), str(tmp_path / "restored"), str(tmp_path / "s1"), str(tmp_path / "s2")],
-    capture_output=True,
-    text=True,
-    env=env,
-  )
+
+  def back_home(conditions_file):
+    args = [str(conditions_file), str(tmp_path / "state"), str(tmp_path / "restored"), str(tmp_path / "s1"), str(tmp_path / "s2")]
+    return subprocess.run(["bash", home, *args], capture_output=True, text=True, env=env)
+
+  only_a = tmp_path / "only_a.txt"  # a first save that b sits out: b's first table is the study's second save
+  only_a.write_text(conditions.read_text().splitlines()[1] + "\n")
+  assert back_home(only_a).stdout.startswith("save 0001\n")
+  back = back_home(home_conditions)
   assert back.returncode == 0 and "c: in no segment, left as it was" in back.stdout, back.stderr[-2000:]
+  assert back.stdout.startswith("save 0002\n") and "holds" in back.stdout  # a: saved before, nothing written
+  assert [os.listdir(tmp_path / "state" / n / "history") for n in "ab"] == [["0001.csv.xz"], ["0002.csv.xz"]]
   assert generations("s1", "a") == generations("restored", "a") == [[1, 2], [1, 2]]
   merged = generations("s1", "b")
   assert all(m == list(range(1, len(m) + 1)) and len(m) > len(f) for m, f in zip(merged, first))

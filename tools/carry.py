@@ -6,14 +6,15 @@ checkpoint) that ``warpevo-train resume=STUB_DIR`` continues exactly as it would
 (and its summary.json), as if RUN_DIR itself had been resumed. Merging the same stub twice changes nothing.
 ``warpevo-carry save``/``restore`` keep a run dir in a small state dir that git can hold (``warpevo.state``);
 ``warpevo-carry progress STATE_DIR…`` says, from their history tables alone, how far each state had got toward
-its budget after each saved table (a state's tables are numbered from its own first save).
+its budget after each saved table, a row per table number (``save --table N`` numbers a table by the study's
+save when a condition sits some out).
 ``warpevo-carry compact RUN_DIR`` rewrites its logs, same messages, in full-size chunks (training closes one
 per generation): a third of the bytes for the generations, e.g. before a stub dir travels back.
 
   warpevo-carry stub runs/h11 .gpu-run/h11            # carry .gpu-run; there: warpevo-train resume=.gpu-run/h11 …
   warpevo-carry compact .gpu-run/h11                   # there, before it comes back
   warpevo-carry merge /path/from/the/device/h11 runs/h11
-  warpevo-carry save runs/seg1/hopper_paired_standard study/hopper_paired_standard
+  warpevo-carry save runs/seg1/hopper_paired_standard study/hopper_paired_standard [--table 21]
   warpevo-carry restore study/hopper_paired_standard runs/study/hopper_paired_standard
   warpevo-carry progress study/hopper_*
 """
@@ -63,6 +64,8 @@ def main(argv: list[str] | None = None) -> int:
     sp = sub.add_parser(name, help=what)
     for arg in args:
       sp.add_argument(arg, nargs="+" if arg.endswith("s") else None)
+    if name == "save":
+      sp.add_argument("--table", type=int, help="the history table's number (default: the one after STATE_DIR's last)")
   a = p.parse_args(argv)
   try:
     if a.command == "stub":
@@ -72,7 +75,7 @@ def main(argv: list[str] | None = None) -> int:
       sizes = carry.compact(a.run_dir)
       print(f"compacted {len(sizes)} logs in {a.run_dir}: {sum(b for _, b, _ in sizes) / 1e6:.2f} MB → {sum(x for _, _, x in sizes) / 1e6:.2f} MB")
     elif a.command == "save":
-      table = state.save(a.segment_dir, a.state_dir)
+      table = state.save(a.segment_dir, a.state_dir, a.table)
       print(f"saved {a.segment_dir} into {a.state_dir}: {table}" if table else f"{a.state_dir} holds {a.segment_dir} already: nothing saved")
     elif a.command == "restore":
       paths = state.restore(a.state_dir, a.run_dir)

@@ -107,14 +107,21 @@ def progress(state_dir: str) -> Progress:
   return Progress(next(iter(stubs.values())).config["budget_steps"], tables, after)
 
 
-def save(segment_dir: str, state_dir: str) -> str | None:
-  """Adds what ``segment_dir`` trained to ``state_dir``: its new generations as the next history table and its
-  stub as the state's. The segment continues the state's stub (``carry.stub`` of it, resumed), or, for a
+def _number(table: Path) -> int:
+  return int(table.name.removesuffix(TABLE))
+
+
+def save(segment_dir: str, state_dir: str, number: int | None = None) -> str | None:
+  """Adds what ``segment_dir`` trained to ``state_dir``: its new generations as history table ``number`` (by
+  default the one after its last; a study whose conditions skip saves numbers them by the study's saves) and
+  its stub as the state's. The segment continues the state's stub (``carry.stub`` of it, resumed), or, for a
   state not yet begun, is a run trained from scratch. Returns the table written; None when the state already
   holds the segment (nothing written). Every log is checked before anything is written; the table and the
   stub then land by two renames (a crash between them leaves a table without its stub, which restore refuses:
   undo it from git)."""
   state = Path(state_dir)
+  tables = _history(state)
+  last = _number(tables[-1]) if tables else 0
   segments = resume.load(segment_dir, who="save")
   stub_dir = state / "stub"
   if stub_dir.exists():
@@ -135,8 +142,10 @@ def save(segment_dir: str, state_dir: str) -> str | None:
         f"save: {state_dir!r} holds no stub, and {segment_dir!r} did not train from scratch (seeds {begun}): save its run dir's first segment first"
       )
     start = dict.fromkeys(segments, 0)
+  if number is not None and not last < number <= 9999:
+    raise ValueError(f"save: table number {number} is not in {last + 1}–9999 (after {state_dir!r}'s last table, {last:04d})")
   (state / "history").mkdir(parents=True, exist_ok=True)
-  table = state / "history" / f"{len(_history(state)) + 1:04d}{TABLE}"
+  table = state / "history" / f"{last + 1 if number is None else number:04d}{TABLE}"
   with lzma.open(str(table) + ".tmp", "wt", newline="") as f:
     w = csv.writer(f, lineterminator="\n")
     w.writerow(HISTORY)
