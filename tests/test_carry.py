@@ -159,8 +159,8 @@ def _tabled(g):
 
 def test_a_saved_state_restores_the_run_and_continues_as_its_run_dir(finished, tmp_path, capsys):
   """save/restore (warpevo.state): progress counts each table's steps; the restored logs hold the run's config,
-  its generations' tabled fields and its last checkpoint; continued through the state's stub and saved, then restored and resumed, the run ends
-  where resuming the run dir itself does."""
+  its generations' tabled fields and its last checkpoint; continued through the state's stub and saved, then
+  restored and resumed, the run ends where resuming the run dir itself does."""
   st, direct = tmp_path / "state", tmp_path / "direct"
   assert carry_tool.main(["save", str(finished), str(st)]) == 0
   assert [p.name for p in (st / "history").iterdir()] == ["0001.csv.xz"]

@@ -33,7 +33,7 @@ while read -r name _; do
     if [ -z "$base" ]; then base=$seg/$name; else "${carry[@]}" merge "$seg/$name" "$base"; fi
   done
   [ -n "$base" ] || { echo "$name: in no segment, left as it was"; continue; }
-  "${carry[@]}" save "$base" "$state/$name" --table "$((10#$save))"
+  "${carry[@]}" save "$base" "$state/$name" --table "$save"
   rm -rf "${restored:?}/$name"
   "${carry[@]}" restore "$state/$name" "$restored/$name"
 done < "$conditions"

@@ -64,10 +64,11 @@ def _history(state_dir: Path) -> list[Path]:
   return sorted((state_dir / "history").glob("[0-9][0-9][0-9][0-9]" + TABLE))
 
 
-def _stubs(state: Path, who: str) -> dict:
-  if not (state / "stub").is_dir():
-    raise ValueError(f"{who}: {str(state)!r} holds no saved state (stub/ and history/, as warpevo-carry save writes them)")
-  return resume.load(str(state / "stub"), who=who)
+def _stubs(state_dir: str, who: str) -> dict:
+  stub = Path(state_dir) / "stub"
+  if not stub.is_dir():
+    raise ValueError(f"{who}: {state_dir!r} holds no saved state (stub/ and history/, as warpevo-carry save writes them)")
+  return resume.load(str(stub), who=who)
 
 
 def _rows(table: Path):
@@ -96,7 +97,7 @@ class Progress:
 def progress(state_dir: str) -> Progress:
   """``state_dir``'s progress toward its budget, table by table (its tables alone: nothing is restored)."""
   state = Path(state_dir)
-  stubs = _stubs(state, "progress")
+  stubs = _stubs(state_dir, "progress")
   steps: dict[int, int] = dict.fromkeys(stubs, 0)
   tables, after = [], []
   for table in _history(state):
@@ -165,7 +166,7 @@ def save(segment_dir: str, state_dir: str, number: int | None = None) -> str | N
 def restore(state_dir: str, run_dir: str) -> list[str]:
   """Writes the run dir that ``state_dir`` holds into the new or empty ``run_dir``; returns its logs."""
   state = Path(state_dir)
-  stubs = _stubs(state, "restore")
+  stubs = _stubs(state_dir, "restore")
   rows: dict[int, list[dict]] = {seed: [] for seed in stubs}
   for table in _history(state):
     for row in _rows(table):
