@@ -303,12 +303,28 @@ def test_report_at_steps_compares_the_replications_as_they_stood_then(tmp_path):
 
   a = rec("a", [(100, 5.0), (200, 8.0), (300, 12.0)])
   assert a.best_post_fitness == 99.0
-  cut = report.at_steps(a, 250)
+  cut = a.at_steps(250)
   assert cut is not None and [g["steps"] for g in cut.generations] == [100, 200] and cut.best_post_fitness == 8.0
-  assert report.at_steps(a, 301) is None
+  assert a.at_steps(301) is None
   text = report.markdown({report.condition(cut): [cut]}, [], 2, steps=250, short=["b"])
   assert "| hopper | standard | paired | 1 | 8.00 |" in text
   assert "As at 250 steps: each replication's generations after its first 250 steps left out." in text and "Not there yet, left out: b" in text
+
+
+def test_inspect_at_steps_lists_each_replication_as_it_stood_then():
+  """--steps N: per replication, the last generation logged by N steps, its best post-evaluation fitness then (not
+  the checkpoint's 99) and its returns by behaviour over the window ending there (hand-computed: generations 1–2
+  of 3 → means 1.5 and 3.0); one short of N is named with its steps."""
+  from warpevo.log.reader import RunRecord
+
+  def rec(seed, n):
+    gens = [{"generation": g, "steps": 100 * g, "best_post_fitness": 10.0 * g, "returns_by_behaviour": [g, 2.0 * g]} for g in range(1, n + 1)]
+    return RunRecord(path=f"s{seed}", run={"seed": seed}, generations=gens, checkpoints=[{"best": {"best_post": {"fitness": 99.0}}}])
+
+  lines = inspect_run.as_at([rec(1, 3), rec(2, 1)], 5, 250).splitlines()
+  assert lines[0] == "As at 250 steps: each replication's generations after its first 250 steps left out."
+  assert lines[2].split() == ["1", "2", "200", "20.0", "1.5", "3.0"]
+  assert lines[3] == "not there yet: seed 2 (100 steps)" and len(lines) == 4
 
 
 def test_report_counts_the_incomplete_runs_per_run_dir():

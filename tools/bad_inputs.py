@@ -51,6 +51,12 @@ CASES: list[tuple[str, list[str], str]] = [
   ("warpevo-inspect", ["{dir}/corrupt"], "'{dir}/corrupt' holds no readable seed_<seed>.mcap run logs"),
   ("warpevo-inspect", ["{dir}/finished", "--csv", "-"], "--csv needs one seed_<seed>.mcap log, not the run dir '{dir}/finished'"),
   ("warpevo-inspect", ["{dir}/finished", "--window", "0"], "--window=0 must be >= 1"),
+  ("warpevo-inspect", ["{dir}/finished", "--steps", "0"], "--steps=0 must be >= 1"),
+  (
+    "warpevo-inspect",
+    ["{dir}/finished/seed_1.mcap", "--steps", "5"],
+    "--steps needs a run dir, not the one log '{dir}/finished/seed_1.mcap' (its --csv has every generation's steps)",
+  ),
   ("warpevo-report", ["{dir}/nowhere"], "no such file or directory: '{dir}/nowhere'"),
   ("warpevo-report", ["{dir}/empty"], "no warpevo run logs (seed_*.mcap) with a post-evaluation under '{dir}/empty'"),
   ("warpevo-report", ["{dir}/finished", "--window", "0"], "--window=0 must be >= 1"),

@@ -6,7 +6,9 @@ exports the per-generation table.
 training seconds, best post-evaluation fitness, the training episodes' mean return per commanded behaviour
 over its last ``--window`` generations — and, for an unfinished run, the training time each still needs at
 its pace over those generations (the replications run side by side, so the run
-needs its slowest's)."""
+needs its slowest's). ``--steps N``: the replications as they stood at N steps — each one's generations,
+best post-evaluation fitness and returns by behaviour as logged by then (warpevo-report ``--steps``' numbers,
+one replication a line); one that has not got there is named."""
 
 from __future__ import annotations
 
@@ -149,14 +151,42 @@ def progress(recs: list[RunRecord], window: int) -> str:
   return "\n".join(lines + [total + more])
 
 
+def as_at(recs: list[RunRecord], window: int, steps: int) -> str:
+  """One line per replication as it stood at `steps` (its generations after them left out), and the
+  replications that have not got there."""
+  by = " ".join(f"{f'return b{b + 1}':>9}" for b in range(BEHAVIOURS))
+  lines = [
+    f"As at {steps} steps: each replication's generations after its first {steps} steps left out.",
+    f"{'seed':>5} {'generations':>11} {'steps':>12} {'best post':>10} {by}",
+  ]
+  short = []
+  for rec in recs:
+    seed = rec.run["seed"] if rec.run else "?"
+    cut = rec.at_steps(steps)
+    if cut is None:
+      short.append(f"{seed} ({rec.generations[-1]['steps'] if rec.generations else 0} steps)")
+      continue
+    last, post = cut.generations[-1], cut.best_post_fitness
+    by = " ".join(f"{'-' if np.isnan(r) else f'{r:.1f}':>9}" for r in cut.returns_by_behaviour(window))
+    lines.append(f"{seed:>5} {last['generation']:>11} {last['steps']:>12} {'-' if post is None else f'{post:.1f}':>10} {by}")
+  return "\n".join(lines + ([f"not there yet: seed {', '.join(short)}"] if short else []))
+
+
 def main(argv: list[str] | None = None) -> int:
   p = argparse.ArgumentParser(prog="warpevo-inspect", description=__doc__)
   p.add_argument("run", help="a seed_<seed>.mcap file, or a run dir (its replications side by side)")
   p.add_argument("--csv", metavar="FILE", help="write the per-generation table as CSV (- for stdout; one log only)")
   p.add_argument("--window", type=int, default=150, help="generations over which a run dir's pace and returns by behaviour are taken (default 150)")
+  p.add_argument("--steps", type=int, help="a run dir's replications as they stood at this many steps (a run in progress, a common budget)")
   a = p.parse_args(argv)
+  if a.steps is not None and a.steps < 1:
+    print(f"warpevo-inspect: error: --steps={a.steps} must be >= 1", file=sys.stderr)
+    return 2
   if Path(a.run).is_dir():
-    return _run_dir(a.run, a.csv, a.window)
+    return _run_dir(a.run, a.csv, a.window, a.steps)
+  if a.steps is not None:
+    print(f"warpevo-inspect: error: --steps needs a run dir, not the one log {a.run!r} (its --csv has every generation's steps)", file=sys.stderr)
+    return 2
   try:
     rec = read(a.run)
   except OSError as e:
@@ -179,7 +209,7 @@ def main(argv: list[str] | None = None) -> int:
   return 0
 
 
-def _run_dir(run_dir: str, csv_file: str | None, window: int) -> int:
+def _run_dir(run_dir: str, csv_file: str | None, window: int, steps: int | None) -> int:
   if csv_file:
     print(f"warpevo-inspect: error: --csv needs one seed_<seed>.mcap log, not the run dir {run_dir!r}", file=sys.stderr)
     return 2
@@ -192,7 +222,7 @@ def _run_dir(run_dir: str, csv_file: str | None, window: int) -> int:
   if not recs:
     print(f"warpevo-inspect: error: {run_dir!r} holds no readable seed_<seed>.mcap run logs", file=sys.stderr)
     return 2
-  print(progress(recs, window))
+  print(progress(recs, window) if steps is None else as_at(recs, window, steps))
   return 0
 
 

@@ -22,7 +22,6 @@ budget.
 from __future__ import annotations
 
 import argparse
-import dataclasses
 import os
 import re
 import sys
@@ -82,15 +81,6 @@ def group(recs: list[RunRecord]) -> dict[tuple, list[RunRecord]]:
     for rec, f in zip(same, flats):
       split[key[:3] + (", ".join(f"{k}={f.get(k)}" for k in varying),)].append(rec)
   return dict(sorted(split.items()))
-
-
-def at_steps(rec: RunRecord, steps: int) -> RunRecord | None:
-  """The record as it stood at ``steps``: its generations up to them, no checkpoint, summary or episodes (those
-  hold the latest); None if it has not got there."""
-  if not rec.generations or rec.generations[-1]["steps"] < steps:
-    return None
-  kept = [g for g in rec.generations if g["steps"] <= steps]
-  return dataclasses.replace(rec, generations=kept, checkpoints=[], summary=None, rollouts=[], messages=[])
 
 
 def curve(rec: RunRecord, grid: np.ndarray) -> np.ndarray:
@@ -300,7 +290,7 @@ def main(argv: list[str] | None = None) -> int:
     return 2
   groups, short = collect(a.dirs), []
   if a.steps is not None:
-    cut = {key: [(r, at_steps(r, a.steps)) for r in recs] for key, recs in groups.items()}
+    cut = {key: [(r, r.at_steps(a.steps)) for r in recs] for key, recs in groups.items()}
     short = [r.path for pairs in cut.values() for r, c in pairs if c is None]
     kept = {key: [c for _, c in pairs if c is not None and c.best_post_fitness is not None] for key, pairs in cut.items()}
     groups = {key: recs for key, recs in kept.items() if recs}

@@ -49,6 +49,14 @@ class RunRecord:
     seen = [x for x in (last_generation, last_checkpoint) if x is not None]  # the writer logs -inf as null
     return max(seen) if seen else None
 
+  def at_steps(self, steps: int) -> RunRecord | None:
+    """The record as it stood at ``steps``: its generations up to them, no checkpoint, summary or episodes
+    (those hold the latest); None if it has not got there."""
+    if not self.generations or self.generations[-1]["steps"] < steps:
+      return None
+    kept = [g for g in self.generations if g["steps"] <= steps]
+    return dataclasses.replace(self, generations=kept, checkpoints=[], summary=None, rollouts=[], messages=[])
+
   def returns_by_behaviour(self, window: int) -> list[float]:
     """The training episodes' mean return per commanded behaviour over the last `window` generations: which
     behaviours a replication has learned (a failed episode's NaN is left out; NaN where none ran)."""
