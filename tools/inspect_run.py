@@ -122,24 +122,30 @@ def status(rec: RunRecord) -> str:
   return "running"
 
 
+LEARNED = f"{'best post':>10} " + " ".join(f"{f'return b{b + 1}':>9}" for b in range(BEHAVIOURS))
+
+
+def learned(rec: RunRecord, window: int) -> str:
+  """The cells under LEARNED: best post-evaluation fitness and the return per behaviour over the last `window`
+  generations ('-' where there is none)."""
+  post = rec.best_post_fitness
+  by = " ".join(f"{'-' if np.isnan(r) else f'{r:.1f}':>9}" for r in rec.returns_by_behaviour(window))
+  return f"{'-' if post is None else f'{post:.1f}':>10} {by}"
+
+
 def progress(recs: list[RunRecord], window: int) -> str:
   """One line per replication and a total: where the run stands, what it has learned per behaviour and how
   long it still needs."""
   budget = recs[0].config["budget_steps"]
-  by = " ".join(f"{f'return b{b + 1}':>9}" for b in range(BEHAVIOURS))
-  lines = [
-    f"{'seed':>5} {'status':>10} {'generations':>11} {'steps':>12} {'of budget':>9} {'training s':>10} {'best post':>10} {by} {'steps/s':>8} {'s to go':>8}"
-  ]
+  lines = [f"{'seed':>5} {'status':>10} {'generations':>11} {'steps':>12} {'of budget':>9} {'training s':>10} {LEARNED} {'steps/s':>8} {'s to go':>8}"]
   remaining = []
   for rec in recs:
     last: dict = rec.generations[-1] if rec.generations else {"generation": 0, "steps": 0, "wall": {"total": 0.0}}
     p, left = pace(rec, window), to_go(rec, window)
     remaining.append(left)
-    post = rec.best_post_fitness
-    by = " ".join(f"{'-' if np.isnan(r) else f'{r:.1f}':>9}" for r in rec.returns_by_behaviour(window))
     lines.append(
       f"{rec.run['seed'] if rec.run else '?':>5} {status(rec):>10} {last['generation']:>11} {last['steps']:>12} "
-      f"{last['steps'] / budget:>9.1%} {last['wall']['total']:>10.1f} {'-' if post is None else f'{post:.1f}':>10} {by} "
+      f"{last['steps'] / budget:>9.1%} {last['wall']['total']:>10.1f} {learned(rec, window)} "
       f"{'-' if p is None else f'{p[0]:.0f}':>8} {'-' if left is None else f'{left:.0f}':>8}"
     )
   steps = sum(r.generations[-1]["steps"] for r in recs if r.generations)
@@ -154,10 +160,9 @@ def progress(recs: list[RunRecord], window: int) -> str:
 def as_at(recs: list[RunRecord], window: int, steps: int) -> str:
   """One line per replication as it stood at `steps` (its generations after them left out), and the
   replications that have not got there."""
-  by = " ".join(f"{f'return b{b + 1}':>9}" for b in range(BEHAVIOURS))
   lines = [
     f"As at {steps} steps: each replication's generations after its first {steps} steps left out.",
-    f"{'seed':>5} {'generations':>11} {'steps':>12} {'best post':>10} {by}",
+    f"{'seed':>5} {'generations':>11} {'steps':>12} {LEARNED}",
   ]
   short = []
   for rec in recs:
@@ -166,9 +171,8 @@ def as_at(recs: list[RunRecord], window: int, steps: int) -> str:
     if cut is None:
       short.append(f"{seed} ({rec.generations[-1]['steps'] if rec.generations else 0} steps)")
       continue
-    last, post = cut.generations[-1], cut.best_post_fitness
-    by = " ".join(f"{'-' if np.isnan(r) else f'{r:.1f}':>9}" for r in cut.returns_by_behaviour(window))
-    lines.append(f"{seed:>5} {last['generation']:>11} {last['steps']:>12} {'-' if post is None else f'{post:.1f}':>10} {by}")
+    last = cut.generations[-1]
+    lines.append(f"{seed:>5} {last['generation']:>11} {last['steps']:>12} {learned(cut, window)}")
   return "\n".join(lines + ([f"not there yet: seed {', '.join(short)}"] if short else []))
 
 
