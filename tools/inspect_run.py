@@ -161,7 +161,7 @@ def as_at(recs: list[RunRecord], window: int, steps: int) -> str:
   """One line per replication as it stood at `steps` (its generations after them left out), and the
   replications that have not got there."""
   lines = [
-    f"As at {steps} steps: each replication's generations after its first {steps} steps left out.",
+    RunRecord.at_steps_note(steps),
     f"{'seed':>5} {'generations':>11} {'steps':>12} {LEARNED}",
   ]
   short = []

@@ -251,7 +251,7 @@ def markdown(
   lines += behaviour_tables(groups, pairs, window, below)
   lines += best or []
   if steps is not None:
-    lines += ["", f"As at {steps} steps: each replication's generations after its first {steps} steps left out."]
+    lines += ["", RunRecord.at_steps_note(steps)]
     if short:
       lines += [f"Not there yet, left out: {', '.join(short)}"]
   elif unfinished := incomplete(groups):

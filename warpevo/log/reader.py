@@ -57,6 +57,11 @@ class RunRecord:
     kept = [g for g in self.generations if g["steps"] <= steps]
     return dataclasses.replace(self, generations=kept, checkpoints=[], summary=None, rollouts=[], messages=[])
 
+  @staticmethod
+  def at_steps_note(steps: int) -> str:
+    """The sentence a report or listing of records cut by `at_steps` states its cut with."""
+    return f"As at {steps} steps: each replication's generations after its first {steps} steps left out."
+
   def returns_by_behaviour(self, window: int) -> list[float]:
     """The training episodes' mean return per commanded behaviour over the last `window` generations: which
     behaviours a replication has learned (a failed episode's NaN is left out; NaN where none ran)."""
