@@ -64,7 +64,8 @@ def test_parts_join_back_to_the_archive(tmp_path, n):
   assert j.returncode == 0, j.stderr
   assert (dest / "site" / "warp" / "kernel.txt").read_bytes() == payload
   assert list(stage.iterdir()) == []  # the staged parts and the joined archive are cleaned up
-  assert _join(repo, n, stage, dest).stdout.startswith("gpu_split: ")  # already unpacked: nothing to do
+  again = _join(repo, n, stage, dest)  # already unpacked: nothing to do, though the parts are gone
+  assert again.returncode == 0 and again.stdout == f"gpu_split: {dest}/site already unpacked\n"
 
 
 def test_a_fresh_machine_or_a_damaged_part_is_refused(tmp_path):
