@@ -230,13 +230,19 @@ def test_report_compares_the_returns_by_behaviour():
   c = sps.mannwhitneyu([5.0, 7.0, 9.0], [4.0, 6.0], alternative="two-sided")
   assert f"| hopper / gated / paired | hopper / standard / paired | 2 | {c.statistic:.1f} | {c.pvalue:.4g} | {2 * c.statistic / 6 - 1:+.3f} |" in lines
   # --below 15: behaviour 1, 1 of A's 3 (10) against all 3 of B's: Fisher's exact p 0.4 (hypergeometric, by hand)
-  lines = report.behaviour_tables(groups, [(a, b)], 2, below=15)
+  lines = report.behaviour_tables(groups, [(a, b)], 2, below=(15,))
   assert "| hopper | gated | paired | 3 | 20.0 (10.0–30.0), 1 of 3 | 7.0 (5.0–9.0), 3 of 3 |" in lines
   assert "| hopper | standard | paired | 3 | 2.0 (1.0–3.0), 3 of 3 | 5.0 (4.0–6.0), 2 of 2 |" in lines
   assert "| hopper / gated / paired | hopper / standard / paired | 1 | 9.0 | 0.1 | +1.000 | 0.4 |" in lines
   assert any(
     line.endswith(" | 1 |") and line.startswith("| hopper / gated / paired | hopper / standard / paired | 2 |") for line in lines
   )  # all below in both: p 1
+  # two cuts side by side, 15 then 25: behaviour 1, A has 2 of 3 below 25 (10, 20) against B's 3 of 3: Fisher p 1
+  lines = report.behaviour_tables(groups, [(a, b)], 2, below=(15, 25))
+  assert "| env | network | strategy | n | behaviour 1: median (min–max), below 15, below 25 | behaviour 2: median (min–max), below 15, below 25 |" in lines
+  assert "| hopper | gated | paired | 3 | 20.0 (10.0–30.0), 1 of 3, 2 of 3 | 7.0 (5.0–9.0), 3 of 3, 3 of 3 |" in lines
+  assert "| first | second | behaviour | U | p | effect r | below 15: Fisher p | below 25: Fisher p |" in lines
+  assert "| hopper / gated / paired | hopper / standard / paired | 1 | 9.0 | 0.1 | +1.000 | 0.4 | 1 |" in lines
   groups[b] = [rec(1, float("nan"))]  # no replication of B ran behaviour 2 in the window: no median, no test
   lines = report.behaviour_tables(groups, [(a, b)], 2)
   assert "| hopper | standard | paired | 1 | 1.0 (1.0–1.0) | — |" in lines

@@ -11,7 +11,7 @@ post-evaluation fitness over steps, mean ± sd band per condition, up to the ste
 reached) and ``boxplot.png``. ``--best``: each condition's best replication (highest best post-evaluation
 fitness) re-simulated on the CPU by warpevo-replay into ``best_<env>_<network>_<strategy>/`` (filmstrips per
 behaviour, modularity heat-map, replay.json) and tabled: its behaviour-differentiation matrix, unit
-separation and the replayed against the logged fitness. ``--below X``: per behaviour, how many replications'
+separation and the replayed against the logged fitness. ``--below X [X…]``: per behaviour and threshold, how many replications'
 returns stay below X (a local optimum such as the Hopper's fall, ~63) and Fisher's exact p between
 conditions. ``--steps N``: every replication as it stood at N steps
 (its generations after them left out, so its best post-evaluation fitness and returns are those logged by
@@ -137,14 +137,15 @@ def figures(groups: dict, out: Path) -> list[str]:
   return names
 
 
-def behaviour_tables(groups: dict, pairs: list[tuple], window: int, below: float | None = None) -> list[str]:
+def behaviour_tables(groups: dict, pairs: list[tuple], window: int, below: tuple[float, ...] = ()) -> list[str]:
   """Which behaviours each condition learned: the training episodes' mean return per commanded behaviour
   over each replication's last `window` generations (inspect's ``return bN``), and U tests between
-  conditions per behaviour (a replication with no episode of a behaviour in the window is left out). With
-  ``below``: per behaviour, how many replications stay under that return (a local optimum, e.g. the Hopper's
-  fall at ~63) and Fisher's exact p between conditions."""
+  conditions per behaviour (a replication with no episode of a behaviour in the window is left out). Per
+  threshold in ``below``: per behaviour, how many replications stay under that return (a local optimum, e.g.
+  the Hopper's fall at ~63) and Fisher's exact p between conditions."""
   by = {key: np.array([r.returns_by_behaviour(window) for r in recs], float) for key, recs in groups.items()}
-  heads = " | ".join(f"behaviour {b + 1}: median (min–max)" + ("" if below is None else f", below {below:g}") for b in range(BEHAVIOURS))
+  cuts = "".join(f", below {x:g}" for x in below)
+  heads = " | ".join(f"behaviour {b + 1}: median (min–max){cuts}" for b in range(BEHAVIOURS))
   lines = ["", f"Training return by commanded behaviour: each replication's mean over its last {window} generations.", ""]
   lines += [f"| env | network | strategy | n | {heads} |", "|---|---|---|---|" + "---|" * BEHAVIOURS]
   ran = {key: [col[np.isfinite(col)] for col in r.T] for key, r in by.items()}  # per behaviour, the replications that ran it
@@ -153,17 +154,17 @@ def behaviour_tables(groups: dict, pairs: list[tuple], window: int, below: float
     for col in cols:
       s = Summary.of(col) if col.size else None
       cell = "—" if s is None else f"{s.median:.1f} ({s.minimum:.1f}–{s.maximum:.1f})"
-      row.append(cell + ("" if below is None else f", {int((col < below).sum())} of {col.size}"))
+      row.append(cell + "".join(f", {int((col < x).sum())} of {col.size}" for x in below))
     lines.append(f"| {cells(key)} | {len(by[key])} | {' | '.join(row)} |")
   if pairs:
-    extra = "" if below is None else f" below {below:g}: Fisher p |"
-    lines += ["", f"| first | second | behaviour | U | p | effect r |{extra}", "|---|---|---|---|---|---|" + ("" if below is None else "---|")]
+    extra = "".join(f" below {x:g}: Fisher p |" for x in below)
+    lines += ["", f"| first | second | behaviour | U | p | effect r |{extra}", "|---|---|---|---|---|---|" + "---|" * len(below)]
     for a, b in pairs:
       for k, (x, y) in enumerate(zip(ran[a], ran[b])):
         c = compare(x, y) if x.size and y.size else None
         stats = "— | — | —" if c is None else f"{c.u:.1f} | {c.p:.4g} | {c.effect:+.3f}"
-        if below is not None:
-          stats += " | —" if c is None else f" | {fisher(int((x < below).sum()), x.size, int((y < below).sum()), y.size):.4g}"
+        for t in below:
+          stats += " | —" if c is None else f" | {fisher(int((x < t).sum()), x.size, int((y < t).sum()), y.size):.4g}"
         lines.append(f"| {label(a)} | {label(b)} | {k + 1} | {stats} |")
   return lines
 
@@ -227,7 +228,7 @@ def markdown(
   best: list[str] | None = None,
   steps: int | None = None,
   short: list[str] | None = None,
-  below: float | None = None,
+  below: tuple[float, ...] = (),
 ) -> str:
   lines = ["# warpevo report", "", "Best post-evaluation fitness per replication, grouped by condition. Population sd (ddof 0), as the study reported.", ""]
   lines += ["| env | network | strategy | n | mean | sd | median | min | max | paper (n, mean, sd) |", "|---|---|---|---|---|---|---|---|---|---|"]
@@ -272,7 +273,12 @@ def main(argv: list[str] | None = None) -> int:
   p.add_argument("--best", action="store_true", help="also replay each condition's best policy (CPU; ~1 min per 500-step Hopper policy)")
   p.add_argument("--steps", type=int, help="compare the replications as they stood at this many steps (runs in progress)")
   p.add_argument(
-    "--below", type=float, help="count the replications whose return per behaviour stays below this (e.g. 70: the Hopper's fall), Fisher's exact p"
+    "--below",
+    type=float,
+    nargs="+",
+    default=[],
+    metavar="X",
+    help="count the replications whose return per behaviour stays below each X (e.g. 70: the Hopper's quick fall; 300: any fall), Fisher's exact p",
   )
   a = p.parse_args(argv)
   if a.window < 1:
@@ -299,7 +305,7 @@ def main(argv: list[str] | None = None) -> int:
     return 2
   out = Path(a.out or (Path(a.dirs[0]) if Path(a.dirs[0]).is_dir() else Path(a.dirs[0]).parent) / "report")
   out.mkdir(parents=True, exist_ok=True)
-  text = markdown(groups, figures(groups, out), a.window, best_policies(groups, out) if a.best else None, a.steps, short, a.below)
+  text = markdown(groups, figures(groups, out), a.window, best_policies(groups, out) if a.best else None, a.steps, short, tuple(a.below))
   (out / "report.md").write_text(text)
   print(text)
   print(f"written: {out / 'report.md'}")
