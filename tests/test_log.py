@@ -149,6 +149,24 @@ def test_inspect_projects_the_time_to_the_budget():
   assert inspect_run.to_go(RunRecord(path="y", run=rec.run, generations=gens[:1]), 4) is None
 
 
+def test_inspect_counts_a_stub_at_its_budget_by_its_checkpoint():
+  """A stub of a replication already at its budget, resumed beside others (a device segment's second call),
+  logs no generation: its checkpoint says where it stands, so the run dir's total keeps its steps (here
+  7200 + 3000 = 10200 of 2 × 7000) and it waits at budget with nothing to go."""
+  from warpevo.log.reader import RunRecord
+
+  config = {"budget_steps": 7000, "max_generations": None}
+  gens = [{"generation": g, "steps": 500 * g, "wall": {"total": 2.5 * g}, "best_post_fitness": 1.0, "returns_by_behaviour": [1.0, 2.0]} for g in range(1, 7)]
+  running = RunRecord(path="x", run={"seed": 1, "config": config}, generations=gens)
+  stub = RunRecord(path="y", run={"seed": 2, "config": config}, checkpoints=[{"generation": 12, "steps": 7200, "wall_time": 40.0, "best": {"best_post": {"fitness": 3.0}}}])
+  assert inspect_run.latest(stub) == {"generation": 12, "steps": 7200, "wall": 40.0}
+  assert inspect_run.status(stub) == "at budget" and inspect_run.to_go(stub, 4) == 0.0
+  lines = inspect_run.progress([running, stub], 4).splitlines()
+  assert lines[2].split()[:6] == ["2", "at", "budget", "12", "7200", "102.9%"]
+  assert lines[-1] == "all 2: 10200 steps of 14000 (72.9%); at the pace of each one's last 4 generations the slowest needs 20 s more"
+  assert inspect_run.latest(RunRecord(path="z", run=stub.run)) == {"generation": 0, "steps": 0, "wall": 0.0}
+
+
 def test_best_post_fitness_includes_the_post_evaluation_after_the_last_generation():
   """A replication's final post-evaluation runs after its last generation: only its checkpoint and summary
   carry it, and inspect and report show it (here 7 and 9, not the last generation's 5)."""
@@ -324,7 +342,7 @@ def test_inspect_at_steps_lists_each_replication_as_it_stood_then():
   from warpevo.log.reader import RunRecord
 
   def rec(seed, n):
-    gens = [{"generation": g, "steps": 100 * g, "best_post_fitness": 10.0 * g, "returns_by_behaviour": [g, 2.0 * g]} for g in range(1, n + 1)]
+    gens = [{"generation": g, "steps": 100 * g, "wall": {"total": 1.0 * g}, "best_post_fitness": 10.0 * g, "returns_by_behaviour": [g, 2.0 * g]} for g in range(1, n + 1)]
     return RunRecord(path=f"s{seed}", run={"seed": seed}, generations=gens, checkpoints=[{"best": {"best_post": {"fitness": 99.0}}}])
 
   lines = inspect_run.as_at([rec(1, 3), rec(2, 1)], 5, 250).splitlines()

@@ -58,7 +58,7 @@ def describe(rec: RunRecord) -> str:
   if rec.complete:
     lines.append("status: complete")
   else:
-    last = rec.generations[-1]["generation"] if rec.generations else 0
+    last = latest(rec)["generation"]
     why = rec.truncated or "no /summary message (the run did not finish)"
     lines.append(f"status: incomplete after generation {last} ({why})")
   lines.append("channels:")
@@ -85,6 +85,19 @@ def describe(rec: RunRecord) -> str:
   return "\n".join(lines)
 
 
+def latest(rec: RunRecord) -> dict:
+  """Where a replication stands — generation, steps, training seconds: its last generation's, else its last
+  checkpoint's (a stub of one already at its limit logs no generation when resumed, e.g. a device segment's
+  second call), else none yet."""
+  if rec.generations:
+    g = rec.generations[-1]
+    return {"generation": g["generation"], "steps": g["steps"], "wall": g["wall"]["total"]}
+  if rec.checkpoints:
+    c = rec.checkpoints[-1]
+    return {"generation": c["generation"], "steps": c["steps"], "wall": c["wall_time"]}
+  return {"generation": 0, "steps": 0, "wall": 0.0}
+
+
 def pace(rec: RunRecord, window: int) -> tuple[float, float] | None:
   """(steps per training second, seconds per generation) over the last `window` generations; None with fewer
   than two generations logged."""
@@ -98,12 +111,12 @@ def pace(rec: RunRecord, window: int) -> tuple[float, float] | None:
 def to_go(rec: RunRecord, window: int) -> float | None:
   """Training seconds a replication still needs to reach its step budget (or its generation limit, if
   nearer) at its recent pace; 0 once finished, None when the pace is unknown."""
-  if rec.complete:
+  if status(rec) != "running":
     return 0.0
   p = pace(rec, window)
   if p is None:
     return None
-  last, c = rec.generations[-1], rec.config
+  last, c = latest(rec), rec.config
   seconds = max(0.0, (c["budget_steps"] - last["steps"]) / p[0])
   if c["max_generations"] is not None:
     seconds = min(seconds, max(0, c["max_generations"] - last["generation"]) * p[1])
@@ -115,10 +128,9 @@ def status(rec: RunRecord) -> str:
   batch's other replications, whose job writes every summary at once); or running."""
   if rec.complete:
     return "finished"
-  if rec.generations:
-    last, c = rec.generations[-1], rec.config
-    if done_fraction(last["steps"], last["generation"], c["budget_steps"], c["max_generations"]) >= 1:
-      return "at budget" if last["steps"] >= c["budget_steps"] else "at max gen"
+  last, c = latest(rec), rec.config
+  if done_fraction(last["steps"], last["generation"], c["budget_steps"], c["max_generations"]) >= 1:
+    return "at budget" if last["steps"] >= c["budget_steps"] else "at max gen"
   return "running"
 
 
@@ -140,15 +152,15 @@ def progress(recs: list[RunRecord], window: int) -> str:
   lines = [f"{'seed':>5} {'status':>10} {'generations':>11} {'steps':>12} {'of budget':>9} {'training s':>10} {LEARNED} {'steps/s':>8} {'s to go':>8}"]
   remaining = []
   for rec in recs:
-    last: dict = rec.generations[-1] if rec.generations else {"generation": 0, "steps": 0, "wall": {"total": 0.0}}
+    last = latest(rec)
     p, left = pace(rec, window), to_go(rec, window)
     remaining.append(left)
     lines.append(
       f"{rec.run['seed'] if rec.run else '?':>5} {status(rec):>10} {last['generation']:>11} {last['steps']:>12} "
-      f"{last['steps'] / budget:>9.1%} {last['wall']['total']:>10.1f} {learned(rec, window)} "
+      f"{last['steps'] / budget:>9.1%} {last['wall']:>10.1f} {learned(rec, window)} "
       f"{'-' if p is None else f'{p[0]:.0f}':>8} {'-' if left is None else f'{left:.0f}':>8}"
     )
-  steps = sum(r.generations[-1]["steps"] for r in recs if r.generations)
+  steps = sum(latest(r)["steps"] for r in recs)
   total = f"all {len(recs)}: {steps} steps of {budget * len(recs)} ({steps / (budget * len(recs)):.1%})"
   if all(r.complete for r in recs):
     return "\n".join(lines + [total + "; finished"])
@@ -169,7 +181,7 @@ def as_at(recs: list[RunRecord], window: int, steps: int) -> str:
     seed = rec.run["seed"] if rec.run else "?"
     cut = rec.at_steps(steps)
     if cut is None:
-      short.append(f"{seed} ({rec.generations[-1]['steps'] if rec.generations else 0} steps)")
+      short.append(f"{seed} ({latest(rec)['steps']} steps)")
       continue
     last = cut.generations[-1]
     lines.append(f"{seed:>5} {last['generation']:>11} {last['steps']:>12} {learned(cut, window)}")
