@@ -158,7 +158,9 @@ def test_inspect_counts_a_stub_at_its_budget_by_its_checkpoint():
   config = {"budget_steps": 7000, "max_generations": None}
   gens = [{"generation": g, "steps": 500 * g, "wall": {"total": 2.5 * g}, "best_post_fitness": 1.0, "returns_by_behaviour": [1.0, 2.0]} for g in range(1, 7)]
   running = RunRecord(path="x", run={"seed": 1, "config": config}, generations=gens)
-  stub = RunRecord(path="y", run={"seed": 2, "config": config}, checkpoints=[{"generation": 12, "steps": 7200, "wall_time": 40.0, "best": {"best_post": {"fitness": 3.0}}}])
+  stub = RunRecord(
+    path="y", run={"seed": 2, "config": config}, checkpoints=[{"generation": 12, "steps": 7200, "wall_time": 40.0, "best": {"best_post": {"fitness": 3.0}}}]
+  )
   assert inspect_run.latest(stub) == {"generation": 12, "steps": 7200, "wall": 40.0}
   assert inspect_run.status(stub) == "at budget" and inspect_run.to_go(stub, 4) == 0.0
   lines = inspect_run.progress([running, stub], 4).splitlines()
@@ -342,7 +344,10 @@ def test_inspect_at_steps_lists_each_replication_as_it_stood_then():
   from warpevo.log.reader import RunRecord
 
   def rec(seed, n):
-    gens = [{"generation": g, "steps": 100 * g, "wall": {"total": 1.0 * g}, "best_post_fitness": 10.0 * g, "returns_by_behaviour": [g, 2.0 * g]} for g in range(1, n + 1)]
+    gens = [
+      {"generation": g, "steps": 100 * g, "wall": {"total": 1.0 * g}, "best_post_fitness": 10.0 * g, "returns_by_behaviour": [g, 2.0 * g]}
+      for g in range(1, n + 1)
+    ]
     return RunRecord(path=f"s{seed}", run={"seed": seed}, generations=gens, checkpoints=[{"best": {"best_post": {"fitness": 99.0}}}])
 
   lines = inspect_run.as_at([rec(1, 3), rec(2, 1)], 5, 250).splitlines()
