@@ -110,7 +110,7 @@ def pace(rec: RunRecord, window: int) -> tuple[float, float] | None:
 
 def to_go(rec: RunRecord, window: int) -> float | None:
   """Training seconds a replication still needs to reach its step budget (or its generation limit, if
-  nearer) at its recent pace; 0 once finished, None when the pace is unknown."""
+  nearer) at its recent pace; 0 once finished or at a limit, None when the pace is unknown."""
   if status(rec) != "running":
     return 0.0
   p = pace(rec, window)
