@@ -257,6 +257,41 @@ def test_save_numbers_a_table_by_the_study_s_save(finished, tmp_path, capsys):
     assert [g["generation"] for g in got.generations] == list(range(1, 7)) and _no_clocks(got.checkpoints) == _no_clocks([want.checkpoints[-1]])
 
 
+def test_save_takes_a_segment_whose_finished_replications_sat_out(finished, tmp_path):
+  """A replication at its budget trains no more: a segment that trained the others is saved, with no rows for
+  it; one that holds a replication short of its limits but untrained is refused, with nothing written."""
+  st, restored = tmp_path / "state", tmp_path / "restored"
+  state.save(str(finished), str(st))
+  first = tmp_path / "first"  # stopped by its wall limit: short of max_generations=9
+  shutil.copytree(st / "stub", first)
+  _resume(first, "max_generations=9", "wall_limit=1e-6")
+  state.save(str(first), str(st))
+  stub = {s: read(str(st / "stub" / f"seed_{s}.mcap")) for s in SEEDS}
+  steps = {s: rec.checkpoints[-1]["steps"] for s, rec in stub.items()}
+  done, short = max(steps, key=steps.get), min(steps, key=steps.get)
+  assert steps[done] > steps[short] and stub[short].checkpoints[-1]["generation"] < 9
+
+  untrained = tmp_path / "untrained"
+  shutil.copytree(st / "stub", untrained)
+  _resume(untrained, "max_generations=9")
+  shutil.copy(st / "stub" / f"seed_{short}.mcap", untrained / f"seed_{short}.mcap")
+  before = {p.relative_to(st): p.read_bytes() for p in st.rglob("*") if p.is_file()}
+  with pytest.raises(ValueError, match=rf"save: .* holds the state's last generations for seeds \[{short}\] only, and they are short of their limits"):
+    state.save(str(untrained), str(st))
+  assert {p.relative_to(st): p.read_bytes() for p in st.rglob("*") if p.is_file()} == before
+
+  segment = tmp_path / "segment"
+  shutil.copytree(st / "stub", segment)
+  _resume(segment, f"budget_steps={steps[done]}")
+  got = resume.load(str(segment))
+  start, trained = stub[short].checkpoints[-1]["generation"], [g["generation"] for g in got[short].generations]
+  assert got[done].generations == [] and trained[0] == start + 1
+  assert state.save(str(segment), str(st)) == str(st / "history" / "0003.csv.xz")
+  state.restore(str(st), str(restored))
+  for s, last in ((done, stub[done].checkpoints[-1]["generation"]), (short, trained[-1])):
+    assert [g["generation"] for g in read(str(restored / f"seed_{s}.mcap")).generations] == list(range(1, last + 1))
+
+
 def test_segment_stats_counts_what_a_segment_added(finished, tmp_path, capsys):
   """tools/segment_stats: a run from scratch counts all it trained; a stub resumed, only what came after the stub."""
   from warpevo.tools import segment_stats

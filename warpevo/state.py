@@ -23,6 +23,7 @@ from dataclasses import dataclass
 from pathlib import Path
 
 from . import carry, resume
+from .config import done_fraction
 from .envs import BEHAVIOURS
 from .log.writer import RunLog
 
@@ -112,12 +113,20 @@ def _number(table: Path) -> int:
   return int(table.name.removesuffix(TABLE))
 
 
+def _at_limit(rec) -> bool:
+  """Whether a replication's last checkpoint has reached the limits its log runs to: a replication at its
+  budget trains no more, so a segment that trained its condition's others holds nothing new for it."""
+  last = rec.checkpoints[-1]
+  return done_fraction(last["steps"], last["generation"], rec.config["budget_steps"], rec.config.get("max_generations")) >= 1
+
+
 def save(segment_dir: str, state_dir: str, number: int | None = None) -> str | None:
   """Adds what ``segment_dir`` trained to ``state_dir``: its new generations as history table ``number`` (by
   default the one after its last; a study whose conditions skip saves numbers them by the study's saves) and
   its stub as the state's. The segment continues the state's stub (``carry.stub`` of it, resumed), or, for a
   state not yet begun, is a run trained from scratch. Returns the table written; None when the state already
-  holds the segment (nothing written). Every log is checked before anything is written; the table and the
+  holds the segment (nothing written). A replication at its limits may hold nothing new while the others of
+  its condition trained on; one short of them must have trained. Every log is checked before anything is written; the table and the
   stub then land by two renames (a crash between them leaves a table without its stub, which restore refuses:
   undo it from git)."""
   state = Path(state_dir)
@@ -133,8 +142,9 @@ def save(segment_dir: str, state_dir: str, number: int | None = None) -> str | N
     news = {seed: not held[seed] and carry.continues(stubs[seed], segments[seed], who="save", of="this state") for seed in segments}
     if not any(news.values()):
       return None
-    if not all(news.values()):
-      raise ValueError(f"save: {segment_dir!r} holds the state's last generations for seeds {sorted(s for s, n in news.items() if not n)} only")
+    stale = sorted(seed for seed, new in news.items() if not new and not _at_limit(segments[seed]))
+    if stale:
+      raise ValueError(f"save: {segment_dir!r} holds the state's last generations for seeds {stale} only, and they are short of their limits")
     start = {seed: rec.checkpoints[0]["generation"] for seed, rec in segments.items()}
   else:
     begun = sorted(seed for seed, rec in segments.items() if not rec.generations or rec.generations[0]["generation"] != 1)
