@@ -36,6 +36,11 @@ def _content(run_dir):
   return logs, _no_clocks(json.loads(summary.read_text())["replications"]) if summary.exists() else None
 
 
+def _files(d):
+  """Every file under d, byte for byte, by its path below d: what a refused command must leave as it was."""
+  return {p.relative_to(d): p.read_bytes() for p in d.rglob("*") if p.is_file()}
+
+
 def _resume(run_dir, *overrides):
   records = resume.load(str(run_dir))
   run(resume.resolve(records, list(overrides), False), str(run_dir), records)
@@ -217,13 +222,13 @@ def test_save_refuses_what_does_not_continue_and_restore_a_gap(finished, tmp_pat
     state.save(str(stub), str(st))
   assert not st.exists()
   state.save(str(finished), str(st))
-  before = {p.relative_to(st): p.read_bytes() for p in st.rglob("*") if p.is_file()}
+  before = _files(st)
   with pytest.raises(
     ValueError,
     match=r"save: .*seed_1.mcap does not continue .*stub/seed_1.mcap: its first checkpoint \(generation 6\) is not that log's last \(generation 4\); save only what a stub of this state trained",
   ):
     state.save(str(stub), str(st))
-  assert {p.relative_to(st): p.read_bytes() for p in st.rglob("*") if p.is_file()} == before
+  assert _files(st) == before
   assert carry_tool.main(["progress", str(restored)]) == 2
   assert (
     capsys.readouterr().err
@@ -243,11 +248,11 @@ def test_save_numbers_a_table_by_the_study_s_save(finished, tmp_path, capsys):
   segment = tmp_path / "segment"
   shutil.copytree(st / "stub", segment)
   _resume(segment, "max_generations=6")
-  before = {p.relative_to(st): p.read_bytes() for p in st.rglob("*") if p.is_file()}
+  before = _files(st)
   capsys.readouterr()
   assert carry_tool.main(["save", str(segment), str(st), "--table", "3"]) == 2
   assert capsys.readouterr().err == f"warpevo-carry: error: save: table number 3 is not in 4–9999 (after {str(st)!r}'s last table, 0003)\n"
-  assert {p.relative_to(st): p.read_bytes() for p in st.rglob("*") if p.is_file()} == before
+  assert _files(st) == before
   assert state.save(str(segment), str(st), 5) == str(st / "history" / "0005.csv.xz")
   assert state.save(str(segment), str(st), 5) is None  # held already: the same number again writes nothing
   assert state.progress(str(st)).tables == ["0003", "0005"]
@@ -275,10 +280,10 @@ def test_save_takes_a_segment_whose_finished_replications_sat_out(finished, tmp_
   shutil.copytree(st / "stub", untrained)
   _resume(untrained, "max_generations=9")
   shutil.copy(st / "stub" / f"seed_{short}.mcap", untrained / f"seed_{short}.mcap")
-  before = {p.relative_to(st): p.read_bytes() for p in st.rglob("*") if p.is_file()}
+  before = _files(st)
   with pytest.raises(ValueError, match=rf"save: .* holds the state's last generations for seeds \[{short}\] only, and they are short of their limits"):
     state.save(str(untrained), str(st))
-  assert {p.relative_to(st): p.read_bytes() for p in st.rglob("*") if p.is_file()} == before
+  assert _files(st) == before
 
   segment = tmp_path / "segment"
   shutil.copytree(st / "stub", segment)

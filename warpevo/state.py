@@ -126,9 +126,9 @@ def save(segment_dir: str, state_dir: str, number: int | None = None) -> str | N
   its stub as the state's. The segment continues the state's stub (``carry.stub`` of it, resumed), or, for a
   state not yet begun, is a run trained from scratch. Returns the table written; None when the state already
   holds the segment (nothing written). A replication at its limits may hold nothing new while the others of
-  its condition trained on; one short of them must have trained. Every log is checked before anything is written; the table and the
-  stub then land by two renames (a crash between them leaves a table without its stub, which restore refuses:
-  undo it from git)."""
+  its condition trained on; one short of them must have trained. Every log is checked before anything is
+  written; the table and the stub then land by two renames (a crash between them leaves a table without its
+  stub, which restore refuses: undo it from git)."""
   state = Path(state_dir)
   tables = _history(state)
   last = _number(tables[-1]) if tables else 0
