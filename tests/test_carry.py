@@ -165,7 +165,8 @@ def _tabled(g):
 def test_a_saved_state_restores_the_run_and_continues_as_its_run_dir(finished, tmp_path, capsys):
   """save/restore (warpevo.state): progress counts each table's steps; the restored logs hold the run's config,
   its generations' tabled fields and its last checkpoint; continued through the state's stub and saved, then
-  restored and resumed, the run ends where resuming the run dir itself does."""
+  restored and resumed, the run ends where resuming the run dir itself does; restored after a segment that
+  finished, each log holds the /summary that training wrote, so it reads as finished."""
   st, direct = tmp_path / "state", tmp_path / "direct"
   assert carry_tool.main(["save", str(finished), str(st)]) == 0
   assert [p.name for p in (st / "history").iterdir()] == ["0001.csv.xz"]
@@ -202,6 +203,7 @@ def test_a_saved_state_restores_the_run_and_continues_as_its_run_dir(finished, t
     assert [state._cell(g["wall"]["total"]) for g in got.generations] == [state._cell(g["wall"]["total"]) for g in trained]
     assert got.best_post_fitness == want.best_post_fitness and got.returns_by_behaviour(3) == pytest.approx(want.returns_by_behaviour(3), rel=1e-5)
     assert dict(carry.metadata(got.path))["warpevo.restored"]["fields"] == ",".join(state.HISTORY)
+    assert got.complete and _no_clocks(got.summary) == _no_clocks(want.summary)
   assert (restored / "summary.json").read_text() == (segment / "summary.json").read_text()
 
   _resume(direct, "max_generations=9")
@@ -264,13 +266,16 @@ def test_save_numbers_a_table_by_the_study_s_save(finished, tmp_path, capsys):
 
 def test_save_takes_a_segment_whose_finished_replications_sat_out(finished, tmp_path):
   """A replication at its budget trains no more: a segment that trained the others is saved, with no rows for
-  it; one that holds a replication short of its limits but untrained is refused, with nothing written."""
+  it; one that holds a replication short of its limits but untrained is refused, with nothing written. Restored
+  while unfinished, no log reads as finished."""
   st, restored = tmp_path / "state", tmp_path / "restored"
   state.save(str(finished), str(st))
   first = tmp_path / "first"  # stopped by its wall limit: short of max_generations=9
   shutil.copytree(st / "stub", first)
   _resume(first, "max_generations=9", "wall_limit=1e-6")
   state.save(str(first), str(st))
+  state.restore(str(st), str(tmp_path / "cut"))
+  assert not (tmp_path / "cut" / "summary.json").exists() and not any(read(str(tmp_path / "cut" / f"seed_{s}.mcap")).complete for s in SEEDS)
   stub = {s: read(str(st / "stub" / f"seed_{s}.mcap")) for s in SEEDS}
   steps = {s: rec.checkpoints[-1]["steps"] for s, rec in stub.items()}
   done, short = max(steps, key=steps.get), min(steps, key=steps.get)

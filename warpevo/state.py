@@ -9,13 +9,16 @@ generation in CSV, ~22 B in xz), one table per saved segment, never rewritten. `
 to a state dir (``stub/``, ``history/0001.csv.xz``, …); ``progress`` says how far each saved table took it
 toward its budget; ``restore`` writes a run dir from it whose logs hold the /run
 message, every generation (the tabled fields: the study's statistic in full, the others to six significant
-digits; the rest null or empty) and the last checkpoint: warpevo-report, warpevo-inspect and warpevo-replay
-read it, ``resume=`` continues it, and its logs say they were restored (metadata ``warpevo.restored``).
+digits; the rest null or empty), the last checkpoint and, of a finished run, each replication's /summary
+(rebuilt from the stub's summary.json and that checkpoint, so the restored run reads as finished):
+warpevo-report, warpevo-inspect and warpevo-replay read it, ``resume=`` continues it, and its logs say they
+were restored (metadata ``warpevo.restored``).
 """
 
 from __future__ import annotations
 
 import csv
+import json
 import lzma
 import os
 import shutil
@@ -173,6 +176,13 @@ def save(segment_dir: str, state_dir: str, number: int | None = None) -> str | N
   return str(table)
 
 
+def _summary(entry: dict, checkpoint: dict) -> dict:
+  """A finished replication's /summary message as training wrote it: its summary.json entry and the best
+  post-evaluated policy its last checkpoint holds."""
+  best_post = checkpoint["best"]["best_post"]
+  return entry | {f"best_post_{k}": best_post.get(k) for k in ("theta", "norm_mean", "norm_std")}
+
+
 def restore(state_dir: str, run_dir: str) -> list[str]:
   """Writes the run dir that ``state_dir`` holds into the new or empty ``run_dir``; returns its logs."""
   state = Path(state_dir)
@@ -187,6 +197,8 @@ def restore(state_dir: str, run_dir: str) -> list[str]:
       raise ValueError(
         f"restore: {state_dir!r}'s history of seed {seed} is not generations 1–{last} (its stub's checkpoint) but {len(have)} rows: a table is missing or doubled"
       )
+  summary = state / "stub" / carry.SUMMARY
+  finished = {s["seed"]: s for s in json.loads(summary.read_text())["replications"]} if summary.exists() else {}
   out = carry.new_dir(run_dir, "restore")
   written = []
   for seed, rec in stubs.items():
@@ -199,11 +211,13 @@ def restore(state_dir: str, run_dir: str) -> list[str]:
       g = _generation(row)
       log.write("/generation", g, log_time=run[1] + int(g["wall"]["total"] * 1e9))
     log.write("/checkpoint", ck[2], log_time=ck[1])
+    if seed in finished:
+      log.write("/summary", _summary(finished[seed], ck[2]), log_time=ck[1])
     for name, values in carry.metadata(rec.path):
       log.metadata(name, values)
     log.metadata("warpevo.restored", {"from": state_dir, "fields": ",".join(HISTORY)})
     log.close()
     written.append(str(path))
-  if (state / "stub" / carry.SUMMARY).exists():
-    shutil.copy2(state / "stub" / carry.SUMMARY, out / carry.SUMMARY)
+  if summary.exists():
+    shutil.copy2(summary, out / carry.SUMMARY)
   return written
