@@ -48,7 +48,7 @@ def stub(run_dir: str, out_dir: str) -> list[str]:
     path = out / Path(rec.path).name
     log = RunLog(str(path))
     for i, (topic, log_time, data) in enumerate(rec.messages):
-      if topic == "/run" or i == last:
+      if topic in ("/run", "/summary") or i == last:  # a finished replication's summary: its stub reads as finished
         log.write(topic, data, log_time=log_time)
     log.close()
     written.append(str(path))

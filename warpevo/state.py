@@ -10,7 +10,7 @@ to a state dir (``stub/``, ``history/0001.csv.xz``, …); ``progress`` says how 
 toward its budget; ``restore`` writes a run dir from it whose logs hold the /run
 message, every generation (the tabled fields: the study's statistic in full, the others to six significant
 digits; the rest null or empty), the last checkpoint and, of a finished run, each replication's /summary
-(rebuilt from the stub's summary.json and that checkpoint, so the restored run reads as finished):
+(as its stub holds them, so the restored run reads as finished):
 warpevo-report, warpevo-inspect and warpevo-replay read it, ``resume=`` continues it, and its logs say they
 were restored (metadata ``warpevo.restored``).
 """
@@ -18,7 +18,6 @@ were restored (metadata ``warpevo.restored``).
 from __future__ import annotations
 
 import csv
-import json
 import lzma
 import os
 import shutil
@@ -176,13 +175,6 @@ def save(segment_dir: str, state_dir: str, number: int | None = None) -> str | N
   return str(table)
 
 
-def _summary(entry: dict, checkpoint: dict) -> dict:
-  """A finished replication's /summary message as training wrote it: its summary.json entry and the best
-  post-evaluated policy its last checkpoint holds."""
-  best_post = checkpoint["best"]["best_post"]
-  return entry | {f"best_post_{k}": best_post.get(k) for k in ("theta", "norm_mean", "norm_std")}
-
-
 def restore(state_dir: str, run_dir: str) -> list[str]:
   """Writes the run dir that ``state_dir`` holds into the new or empty ``run_dir``; returns its logs."""
   state = Path(state_dir)
@@ -198,7 +190,6 @@ def restore(state_dir: str, run_dir: str) -> list[str]:
         f"restore: {state_dir!r}'s history of seed {seed} is not generations 1–{last} (its stub's checkpoint) but {len(have)} rows: a table is missing or doubled"
       )
   summary = state / "stub" / carry.SUMMARY
-  finished = {s["seed"]: s for s in json.loads(summary.read_text())["replications"]} if summary.exists() else {}
   out = carry.new_dir(run_dir, "restore")
   written = []
   for seed, rec in stubs.items():
@@ -211,8 +202,9 @@ def restore(state_dir: str, run_dir: str) -> list[str]:
       g = _generation(row)
       log.write("/generation", g, log_time=run[1] + int(g["wall"]["total"] * 1e9))
     log.write("/checkpoint", ck[2], log_time=ck[1])
-    if seed in finished:
-      log.write("/summary", _summary(finished[seed], ck[2]), log_time=ck[1])
+    for topic, log_time, data in rec.messages:
+      if topic == "/summary":  # a finished replication's
+        log.write(topic, data, log_time=log_time)
     for name, values in carry.metadata(rec.path):
       log.metadata(name, values)
     log.metadata("warpevo.restored", {"from": state_dir, "fields": ",".join(HISTORY)})
