@@ -189,7 +189,6 @@ def restore(state_dir: str, run_dir: str) -> list[str]:
       raise ValueError(
         f"restore: {state_dir!r}'s history of seed {seed} is not generations 1–{last} (its stub's checkpoint) but {len(have)} rows: a table is missing or doubled"
       )
-  summary = state / "stub" / carry.SUMMARY
   out = carry.new_dir(run_dir, "restore")
   written = []
   for seed, rec in stubs.items():
@@ -210,6 +209,7 @@ def restore(state_dir: str, run_dir: str) -> list[str]:
     log.metadata("warpevo.restored", {"from": state_dir, "fields": ",".join(HISTORY)})
     log.close()
     written.append(str(path))
+  summary = state / "stub" / carry.SUMMARY
   if summary.exists():
     shutil.copy2(summary, out / carry.SUMMARY)
   return written
