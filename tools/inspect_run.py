@@ -19,7 +19,7 @@ from pathlib import Path
 
 import numpy as np
 
-from warpevo.config import done_fraction
+from warpevo.config import at_limit
 from warpevo.envs import BEHAVIOURS
 from warpevo.log.reader import RunRecord, read
 
@@ -129,7 +129,7 @@ def status(rec: RunRecord) -> str:
   if rec.complete:
     return "finished"
   last, c = latest(rec), rec.config
-  if done_fraction(last["steps"], last["generation"], c["budget_steps"], c["max_generations"]) >= 1:
+  if at_limit(last, c):
     return "at budget" if last["steps"] >= c["budget_steps"] else "at max gen"
   return "running"
 

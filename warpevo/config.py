@@ -174,6 +174,12 @@ def done_fraction(steps: float, generation: int, budget_steps: int, max_generati
   return frac if max_generations is None else max(frac, generation / max_generations)
 
 
+def at_limit(entry: dict, config: dict) -> bool:
+  """Whether a logged generation or checkpoint (``steps``, ``generation``) has reached a limit of the logged
+  config it was run under (``budget_steps``, ``max_generations``)."""
+  return done_fraction(entry["steps"], entry["generation"], config["budget_steps"], config.get("max_generations")) >= 1
+
+
 NETWORK_TYPES = ("standard", "gated")
 GATED_SPLITS = ("paper", "reference_code")
 STRATEGIES = ("per_behaviour", "paired")

@@ -25,7 +25,7 @@ from dataclasses import dataclass
 from pathlib import Path
 
 from . import carry, resume
-from .config import done_fraction
+from .config import at_limit
 from .envs import BEHAVIOURS
 from .log.writer import RunLog
 
@@ -118,8 +118,7 @@ def _number(table: Path) -> int:
 def _at_limit(rec) -> bool:
   """Whether a replication's last checkpoint has reached the limits its log runs to: a replication at its
   budget trains no more, so a segment that trained its condition's others holds nothing new for it."""
-  last = rec.checkpoints[-1]
-  return done_fraction(last["steps"], last["generation"], rec.config["budget_steps"], rec.config.get("max_generations")) >= 1
+  return at_limit(rec.checkpoints[-1], rec.config)
 
 
 def save(segment_dir: str, state_dir: str, number: int | None = None) -> str | None:
