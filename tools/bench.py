@@ -644,9 +644,9 @@ def main() -> None:
     curves: dict = {}
     for strategy, network, pairs, lr, sigma, seed in itertools.product(a.strategy, a.network, a.pairs, a.lr, a.sigma, a.seed):
       time_to_fitness(a.env[0], pairs, lr, a.seconds, device, a.levels, curves, strategy, network, sigma, seed, a.batch)
-    if a.curves:
-      with open(a.curves, "w") as f:
-        json.dump({"env": a.env[0], "device": wp.get_device(device).name, "levels": a.levels, "runs": curves}, f)
+      if a.curves:  # rewritten after every run: a call cut off by its time limit keeps the runs it finished
+        with open(a.curves, "w") as f:
+          json.dump({"env": a.env[0], "device": wp.get_device(device).name, "levels": a.levels, "runs": curves}, f)
 
 
 if __name__ == "__main__":
