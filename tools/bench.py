@@ -20,7 +20,8 @@ Prints ``case.metric value`` lines. Cases:
   step, and the policies' returns on the same initial conditions against the first cap (does the cap keep
   the behaviours?).
 - ``ttf``: time to fitness — one replication with P pairs trained for a fixed wall time; when its best
-  post-evaluation fitness first reaches the study's levels (``--curves`` saves the curves, with each
+  post-evaluation fitness first reaches each of ``--levels`` (by default the level the study's protocol
+  reaches in warpevo's physics, 889.8, and the paper's two means; ``--curves`` saves the curves, with each
   generation's training return per behaviour; ``--plot`` draws them). Strategy 2 and the standard network
   at σ 0.02, seed 1, unless ``--strategy``, ``--network``, ``--sigma``, ``--seed`` say otherwise.
   ``--batch R`` trains R seeds from each ``--seed`` side by side, each as it would alone: many seeds'
@@ -596,7 +597,13 @@ def main() -> None:
   p.add_argument("--strategy", nargs="+", choices=STRATEGIES, default=[TTF_DEFAULTS["strategy"]], help="evaluation strategies (ttf case)")
   p.add_argument("--network", nargs="+", choices=NETWORK_TYPES, default=[TTF_DEFAULTS["network"]], help="network types (ttf case)")
   p.add_argument("--seconds", type=float, default=60.0, help="wall time per run (ttf case)")
-  p.add_argument("--levels", nargs="+", type=float, default=[1137.19, 1382.38], help="fitness levels (ttf; the study's Hopper means)")
+  p.add_argument(
+    "--levels",
+    nargs="+",
+    type=float,
+    default=[889.8, 1137.19, 1382.38],
+    help="fitness levels (ttf): warpevo's 20 replications of the study's strategy 2 at 50M steps (mean, docs/study.md) and the paper's means for strategies 1 and 2",
+  )
   p.add_argument("--curves", help="write the ttf curves to this JSON file")
   p.add_argument("--plot", nargs=2, metavar=("CURVES_JSON", "PNG"), help="plot saved ttf curves and exit")
   p.add_argument("--table", nargs="+", metavar="CURVES_JSON", help="tabulate saved ttf curves per setting and seed and exit")
