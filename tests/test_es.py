@@ -1,5 +1,5 @@
 """OpenAI-ES: fitness shaping with exact numbers, one update against a hand-written transcription of the
-study's formulas (to 1e-12), the sign convention, and the normaliser."""
+study's formulas (to 1e-12), the sign convention, ranks within each behaviour, and the normaliser."""
 
 import numpy as np
 import pytest
@@ -7,7 +7,7 @@ import pytest
 from warpevo.config import ESConfig
 from warpevo.es import openai
 from warpevo.es.normalizer import Normalizer
-from warpevo.es.shaping import centered_ranks
+from warpevo.es.shaping import behaviour_ranks, centered_ranks, utilities
 
 
 def test_centered_ranks_exact():
@@ -21,6 +21,29 @@ def test_centered_ranks_ties_keep_index_order():
 
 def test_nan_ranks_last():
   np.testing.assert_allclose(centered_ranks([np.nan, 2.0, 1.0, np.nan]), [-0.5, 0.5, 1 / 6, -1 / 6], atol=1e-15)
+
+
+def test_centered_ranks_of_one_is_zero():
+  np.testing.assert_array_equal(centered_ranks([7.0]), [0.0])
+
+
+def test_behaviour_ranks_rank_each_behaviour_apart():
+  """Paired episodes: behaviour 1's returns (10, 30, 20, 40) and behaviour 2's (900, 100, 500, 300) each span
+  the utilities −0.5 … 0.5 on their own; ranked together, behaviour 2's spread would take the extremes."""
+  returns = np.array([[10.0], [900.0], [30.0], [100.0], [20.0], [500.0], [40.0], [300.0]])
+  behaviours = np.array([[0], [1], [0], [1], [0], [1], [0], [1]])
+  third = 1 / 3
+  np.testing.assert_allclose(behaviour_ranks(returns, behaviours), [-0.5, 0.5, third - 0.5 + third, -0.5, third - 0.5, 0.5 - third, 0.5, third - 0.5])
+  np.testing.assert_array_equal(utilities(returns[:, 0], returns, behaviours, "all"), centered_ranks(returns[:, 0]))
+
+
+def test_behaviour_ranks_average_an_individuals_episodes():
+  """Strategy 1 (both behaviours per individual): the mean of its two per-behaviour ranks; a NaN ranks last."""
+  returns = np.array([[1.0, 30.0], [2.0, 10.0], [np.nan, 20.0]])
+  behaviours = np.tile([0, 1], (3, 1))
+  np.testing.assert_allclose(behaviour_ranks(returns, behaviours), [(0.0 + 0.5) / 2, (0.5 - 0.5) / 2, (-0.5 + 0.0) / 2])
+  with pytest.raises(ValueError, match="unknown es.rank_within 'pair'; valid choices: all, behaviour"):
+    utilities(returns.mean(1), returns, behaviours, "pair")
 
 
 def reference_update(theta, m, v, t, eps, fitness, lr, b1, b2, e, wd):
@@ -57,7 +80,7 @@ def test_update_matches_reference():
     np.testing.assert_allclose(cand[0::2], state.theta + cfg.sigma * eps)
     np.testing.assert_allclose(cand[1::2], state.theta - cfg.sigma * eps)
     fitness = rng.standard_normal(2 * cfg.pairs)
-    state = openai.tell(state, eps, fitness, cfg)
+    state = openai.tell(state, eps, centered_ranks(fitness), cfg)
     ref = reference_update(*ref, eps, fitness, cfg.lr, cfg.beta1, cfg.beta2, cfg.epsilon, cfg.weight_decay)
     np.testing.assert_allclose(state.theta, ref[0], rtol=0, atol=1e-12)
     np.testing.assert_allclose(state.m, ref[1], rtol=0, atol=1e-12)
@@ -73,7 +96,7 @@ def test_update_climbs_a_linear_fitness():
   state = openai.ESState.init(np.zeros(8))
   for _ in range(20):
     eps, cand = openai.ask(state, rng, cfg)
-    state = openai.tell(state, eps, cand @ c, cfg)
+    state = openai.tell(state, eps, centered_ranks(cand @ c), cfg)
   assert state.theta @ c / np.linalg.norm(c) > 0.15
   cos = state.theta @ c / np.linalg.norm(state.theta) / np.linalg.norm(c)
   assert cos > 0.9
@@ -83,9 +106,9 @@ def test_failed_candidates_pull_away():
   cfg = ESConfig(pairs=1, weight_decay=0.0)
   state = openai.ESState.init(np.zeros(2))
   eps = np.array([[1.0, 0.0]])
-  g = openai.gradient(eps, np.array([np.nan, 0.0]))  # the + candidate failed: ascend towards −ε
-  assert g[0] < 0
-  assert openai.tell(state, eps, np.array([np.nan, 0.0]), cfg).theta[0] < 0
+  u = centered_ranks(np.array([np.nan, 0.0]))  # the + candidate failed: ascend towards −ε
+  assert openai.gradient(eps, u)[0] < 0
+  assert openai.tell(state, eps, u, cfg).theta[0] < 0
 
 
 def test_normalizer():

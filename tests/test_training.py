@@ -7,7 +7,7 @@ import pytest
 from conftest import one_done_at_resume
 
 from warpevo.config import Config, EnvConfig, StrategyConfig
-from warpevo.es import openai
+from warpevo.es import openai, shaping
 from warpevo.strategies import STRATEGIES, get_strategy
 from warpevo.strategies.base import Strategy
 from warpevo.trainer import Runner, Trainer
@@ -42,6 +42,41 @@ def test_strategy_assignments():
   np.testing.assert_array_equal(get_strategy("paired", 4).post_behaviours(), [0, 1, 0, 1])
   with pytest.raises(ValueError, match="valid choices: per_behaviour, paired"):
     get_strategy("pairs", 4)
+
+
+@pytest.mark.parametrize("strategy", ["paired", "per_behaviour"])
+def test_rank_within_behaviour_reaches_the_update(strategy, monkeypatch):
+  """es.rank_within=behaviour: the update gets each behaviour's episodes ranked apart (every behaviour's
+  utilities span −0.5 … 0.5 for paired), not the ranks of the fitness; same generation-1 returns either way."""
+  told, shaped = {}, {}
+  tell, utilities = openai.tell, shaping.utilities
+
+  def spy_tell(state, eps, utility, cfg):
+    told.setdefault(cfg.rank_within, []).append(utility)
+    return tell(state, eps, utility, cfg)
+
+  def spy_utilities(fitness, returns, behaviours, rank_within):
+    shaped.setdefault(rank_within, []).append((fitness, behaviours))
+    return utilities(fitness, returns, behaviours, rank_within)
+
+  monkeypatch.setattr(openai, "tell", spy_tell)
+  monkeypatch.setattr(shaping, "utilities", spy_utilities)
+  runs = {}
+  for rank_within in ("all", "behaviour"):
+    cfg = small(strategy)
+    cfg.es.rank_within = rank_within
+    runs[rank_within] = history(Trainer(cfg, "cpu"))
+  assert runs["all"][0] == runs["behaviour"][0]  # generation 1: the same candidates and episodes
+  assert runs["all"][1:] != runs["behaviour"][1:]  # then different updates
+  fitness, behaviours = shaped["behaviour"][0]
+  np.testing.assert_array_equal(told["all"][0], shaping.centered_ranks(fitness))
+  u = told["behaviour"][0]
+  assert not np.allclose(u, shaping.centered_ranks(fitness))
+  np.testing.assert_allclose(u.sum(), 0.0, atol=1e-12)
+  if strategy == "paired":
+    for k in np.unique(behaviours):
+      rows = behaviours[:, 0] == k
+      assert (u[rows].min(), u[rows].max()) == (-0.5, 0.5)
 
 
 @pytest.mark.parametrize("strategy", ["paired", "per_behaviour"])

@@ -3,9 +3,7 @@ it; tests/test_bad_input.py runs every case). ``{dir}`` stands for a scratch dir
 ``{dir}/finished`` holds a finished run, ``{dir}/corrupt`` a run whose log is corrupted, ``{dir}/junk.mcap``
 a file that is not MCAP, ``{dir}/cut.mcap`` a log cut after its first bytes."""
 
-ES_KEYS = (
-  "es.beta1, es.beta2, es.epsilon, es.lr, es.name, es.normalizer_all, es.normalizer_fraction, es.normalizer_var_floor, es.pairs, es.sigma, es.weight_decay"
-)
+ES_KEYS = "es.beta1, es.beta2, es.epsilon, es.lr, es.name, es.normalizer_all, es.normalizer_fraction, es.normalizer_var_floor, es.pairs, es.rank_within, es.sigma, es.weight_decay"
 TOP_KEYS = "auto_resume, budget_steps, checkpoint_every, device, env, es, experiment, max_generations, network, physics, quiet, replications, resume, resume_force, rollout, seed, strategy, together, wall_limit"
 
 # (program, arguments, the error line after "<program>: error: ")
@@ -33,6 +31,7 @@ CASES: list[tuple[str, list[str], str]] = [
   ("warpevo-train", ["es.sigmaa=1"], f"unknown key 'es.sigmaa'; valid keys under es: {ES_KEYS}"),
   ("warpevo-train", ["lr=0.1"], f"unknown key 'lr'; valid keys: {TOP_KEYS}"),
   ("warpevo-train", ["network=gated", "network.split=half"], "unknown network.split 'half'; valid choices: paper, reference_code"),
+  ("warpevo-train", ["es.rank_within=pair"], "unknown es.rank_within 'pair'; valid choices: all, behaviour"),
   ("warpevo-train", ["env.reward_variant=code"], "unknown env.reward_variant 'code'; valid choices: paper, reference_code"),
   ("warpevo-train", ["device=tpu"], "unknown device 'tpu'; valid choices: auto, cpu, cuda:N, per_job"),
   ("warpevo-train", ["hydra.run.dir=/proc/warpevo"], "hydra.run.dir='/proc/warpevo' cannot be created: /proc is not writable (No such file or directory)"),

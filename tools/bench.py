@@ -23,7 +23,8 @@ Prints ``case.metric value`` lines. Cases:
   post-evaluation fitness first reaches each of ``--levels`` (by default the level the study's protocol
   reaches in warpevo's physics, 889.8, and the paper's two means; ``--curves`` saves the curves, with each
   generation's training return per behaviour; ``--plot`` draws them). Strategy 2 and the standard network
-  at σ 0.02, seed 1, unless ``--strategy``, ``--network``, ``--sigma``, ``--seed`` say otherwise.
+  at σ 0.02, seed 1, centered ranks over every candidate, unless ``--strategy``, ``--network``, ``--sigma``,
+  ``--seed``, ``--rank-within`` say otherwise.
   ``--batch R`` trains R seeds from each ``--seed`` side by side, each as it would alone: many seeds'
   fitness per generation in one run's device time, on a batch's slower clock. ``--table`` tabulates saved
   curves per setting and seed (fitness at ``--at`` generations and at the end, when behaviour 2 leaves the
@@ -55,6 +56,7 @@ from scipy import stats
 from warpevo import resume
 from warpevo.config import (
   NETWORK_TYPES,
+  RANK_WITHIN,
   STRATEGIES,
   Config,
   EnvConfig,
@@ -365,10 +367,17 @@ def solver(run_dir: str, iterations: list[int], episodes: int, device: str, seed
     emit(case, "wilcoxon_p", float(stats.wilcoxon(res.returns, baseline).pvalue) if np.any(diff != 0) else 1.0)
 
 
-TTF_DEFAULTS: dict[str, Any] = {"strategy": "paired", "network": "standard", "sigma": ESConfig.sigma, "batch": 1, "seed": Config.seed}
+TTF_DEFAULTS: dict[str, Any] = {
+  "strategy": "paired",
+  "network": "standard",
+  "rank_within": ESConfig.rank_within,
+  "sigma": ESConfig.sigma,
+  "batch": 1,
+  "seed": Config.seed,
+}
 """What a ttf run trains unless told otherwise (the study's settings, one replication alone); case names and
 plot labels name only what differs from these."""
-_TTF_LABELS = {"strategy": "{}", "network": "{}", "sigma": "σ {:g}", "batch": "batch of {}", "seed": "seed {}"}
+_TTF_LABELS = {"strategy": "{}", "network": "{}", "rank_within": "ranks within {}", "sigma": "σ {:g}", "batch": "batch of {}", "seed": "seed {}"}
 
 
 def time_to_fitness(
@@ -384,6 +393,7 @@ def time_to_fitness(
   sigma: float = TTF_DEFAULTS["sigma"],
   seed: int = TTF_DEFAULTS["seed"],
   batch: int = TTF_DEFAULTS["batch"],
+  rank_within: str = TTF_DEFAULTS["rank_within"],
 ) -> None:
   """Trains `batch` replications (seeds seed, seed + 1, …) with `pairs` pairs each, side by side in one batch,
   for `seconds` of wall time (after compiling); reports, per replication, the wall time at which its best
@@ -395,8 +405,9 @@ def time_to_fitness(
   case = (
     f"ttf.{env_name}" + ("" if strategy == d["strategy"] else f".{strategy}") + ("" if network == d["network"] else f".{network}") + f".pairs{pairs}.lr{lr:g}"
   )
+  case += "" if rank_within == d["rank_within"] else f".rank_{rank_within}"
   case += ("" if sigma == d["sigma"] else f".sigma{sigma:g}") + ("" if batch == d["batch"] else f".batch{batch}")
-  cfg = study_config(env_name, batch, pairs, device, strategy=strategy, network=network, lr=lr, sigma=sigma)
+  cfg = study_config(env_name, batch, pairs, device, strategy=strategy, network=network, lr=lr, sigma=sigma, rank_within=rank_within)
   cfg.seed = seed
   cfg.budget_steps = 10**12
   tr = Trainer(cfg, device)
@@ -424,6 +435,7 @@ def time_to_fitness(
       "lr": trained.es.lr,
       "strategy": trained.strategy.name,
       "network": trained.network.type,
+      "rank_within": trained.es.rank_within,
       "sigma": trained.es.sigma,
       "batch": batch,
       "seed": rep.seed,
@@ -465,7 +477,7 @@ def plot_curves(curves_json: str, png: str) -> None:
 def _ttf_setting(run: dict) -> str:
   """A curve's setting: what it trained, less the seed and the batch it trained in."""
   run = {**TTF_DEFAULTS, **run}
-  named = "".join(_TTF_LABELS[k].format(run[k]) + ", " for k in ("strategy", "network") if run[k] != TTF_DEFAULTS[k])
+  named = "".join(_TTF_LABELS[k].format(run[k]) + ", " for k in ("strategy", "network", "rank_within") if run[k] != TTF_DEFAULTS[k])
   return f"{named}{run['pairs']} pairs, lr {run['lr']:g}, σ {run['sigma']:g}"
 
 
@@ -591,6 +603,13 @@ def main() -> None:
   p.add_argument("--episodes", type=int, default=20, help="episodes per behaviour per policy (solver case)")
   p.add_argument("--overlap", nargs="+", choices=("auto", "on", "off"), default=["auto"], help="rollout.overlap (study case; auto: on for CUDA)")
   p.add_argument("--lr", nargs="+", type=float, default=[0.01], help="Adam stepsizes (ttf case)")
+  p.add_argument(
+    "--rank-within",
+    nargs="+",
+    choices=RANK_WITHIN,
+    default=[TTF_DEFAULTS["rank_within"]],
+    help="centered ranks over every candidate or within each behaviour (ttf case)",
+  )
   p.add_argument("--sigma", nargs="+", type=float, default=[TTF_DEFAULTS["sigma"]], help="perturbation std (ttf case)")
   p.add_argument("--seed", nargs="+", type=int, default=[TTF_DEFAULTS["seed"]], help="replication seeds (ttf case)")
   p.add_argument("--batch", type=int, default=TTF_DEFAULTS["batch"], help="replications side by side from each --seed (seeds seed, seed+1, …; ttf case)")
@@ -649,8 +668,8 @@ def main() -> None:
     solver(a.run, a.iterations, a.episodes, device)
   if "ttf" in a.case:
     curves: dict = {}
-    for strategy, network, pairs, lr, sigma, seed in itertools.product(a.strategy, a.network, a.pairs, a.lr, a.sigma, a.seed):
-      time_to_fitness(a.env[0], pairs, lr, a.seconds, device, a.levels, curves, strategy, network, sigma, seed, a.batch)
+    for strategy, network, rank_within, pairs, lr, sigma, seed in itertools.product(a.strategy, a.network, a.rank_within, a.pairs, a.lr, a.sigma, a.seed):
+      time_to_fitness(a.env[0], pairs, lr, a.seconds, device, a.levels, curves, strategy, network, sigma, seed, a.batch, rank_within)
       if a.curves:  # rewritten after every run: a call cut off by its time limit keeps the runs it finished
         with open(a.curves, "w") as f:
           json.dump({"env": a.env[0], "device": wp.get_device(device).name, "levels": a.levels, "runs": curves}, f)

@@ -87,6 +87,9 @@ class ESConfig:
   """Adam's denominator offset."""
   weight_decay: float = 0.005
   """Added to the update direction as weight_decay·θ."""
+  rank_within: str = "all"
+  """Centered ranks over every candidate (all, the study) or among the episodes of the same behaviour,
+  averaged over a candidate's episodes (behaviour: each behaviour weighs the same in the update)."""
   normalizer_fraction: float = 0.01
   """Fraction of episodes whose observations update the normaliser (the study: ~1%)."""
   normalizer_all: bool = False
@@ -183,6 +186,7 @@ def at_limit(entry: dict, config: dict) -> bool:
 NETWORK_TYPES = ("standard", "gated")
 GATED_SPLITS = ("paper", "reference_code")
 STRATEGIES = ("per_behaviour", "paired")
+RANK_WITHIN = ("all", "behaviour")
 
 
 def _check(ok: bool, message: str) -> None:
@@ -201,6 +205,7 @@ def validate(cfg: Config) -> None:
   )
   _check(cfg.network.type in NETWORK_TYPES, f"unknown network {cfg.network.type!r}; valid choices: {', '.join(NETWORK_TYPES)}")
   _check(cfg.network.split in GATED_SPLITS, f"unknown network.split {cfg.network.split!r}; valid choices: {', '.join(GATED_SPLITS)}")
+  _check(cfg.es.rank_within in RANK_WITHIN, f"unknown es.rank_within {cfg.es.rank_within!r}; valid choices: {', '.join(RANK_WITHIN)}")
   _check(cfg.strategy.name in STRATEGIES, f"unknown strategy {cfg.strategy.name!r}; valid choices: {', '.join(STRATEGIES)}")
   positive = {
     "env.max_steps": cfg.env.max_steps,

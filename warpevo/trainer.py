@@ -31,7 +31,7 @@ import numpy as np
 
 from .config import Config, done_fraction
 from .envs import BEHAVIOURS, get_env
-from .es import openai
+from .es import openai, shaping
 from .es.normalizer import Normalizer
 from .log.arrays import encode
 from .network import NetworkSpec
@@ -285,7 +285,8 @@ class Trainer:
     fitness = rep.strategy.fitness(ep_returns)
     cand = fitness[:-1]
     centroid_f = fitness[-1]
-    rep.es = openai.tell(rep.es, p.eps, cand, rep.cfg.es)
+    utility = shaping.utilities(cand, ep_returns[:-1], p.behaviours[:-1], rep.cfg.es.rank_within)
+    rep.es = openai.tell(rep.es, p.eps, utility, rep.cfg.es)
     collected = self.x["collect"][lo:mid].astype(bool)
     rep.norm.add(res.obs_sum[lo:mid][collected].sum(0), res.obs_sumsq[lo:mid][collected].sum(0), res.obs_count[lo:mid][collected].sum())
     rep.generation += 1

@@ -1,7 +1,7 @@
 """OpenAI-ES (Salimans et al. 2017) as the study ran it in evorobotpy (PAPER-SPEC.md, "OpenAI-ES").
 
 ``ask`` draws B antithetic pairs; the 2B candidates are interleaved ``[θ+σε_0, θ−σε_0, θ+σε_1, …]``.
-``tell`` turns their fitnesses into centered ranks u, pair weights w_b = u(+b) − u(−b), the gradient
+``tell`` takes their utilities u (centered ranks, ``shaping.utilities``), pair weights w_b = u(+b) − u(−b), the gradient
 g = Σ_b w_b·ε_b / (2B) (no division by σ), the direction −g + λ·θ (weight decay λ), and one Adam step
 θ ← θ − a·m/(√v + ε) with a = lr·√(1 − β2^t)/(1 − β1^t).
 """
@@ -13,7 +13,6 @@ import dataclasses
 import numpy as np
 
 from ..config import ESConfig
-from .shaping import centered_ranks
 
 
 @dataclasses.dataclass
@@ -39,16 +38,15 @@ def ask(state: ESState, rng: np.random.Generator, cfg: ESConfig) -> tuple[np.nda
   return eps, candidates
 
 
-def gradient(eps: np.ndarray, fitness: np.ndarray) -> np.ndarray:
-  """The ascent direction g from the interleaved candidates' fitness (NaN ranks last)."""
-  u = centered_ranks(fitness)
-  weights = u[0::2] - u[1::2]
-  return weights @ eps / fitness.size
+def gradient(eps: np.ndarray, utility: np.ndarray) -> np.ndarray:
+  """The ascent direction g from the interleaved candidates' utilities."""
+  weights = utility[0::2] - utility[1::2]
+  return weights @ eps / utility.size
 
 
-def tell(state: ESState, eps: np.ndarray, fitness: np.ndarray, cfg: ESConfig) -> ESState:
+def tell(state: ESState, eps: np.ndarray, utility: np.ndarray, cfg: ESConfig) -> ESState:
   """The next state after one Adam step along −g + weight_decay·θ."""
-  direction = -gradient(eps, fitness) + cfg.weight_decay * state.theta
+  direction = -gradient(eps, utility) + cfg.weight_decay * state.theta
   t = state.t + 1
   m = cfg.beta1 * state.m + (1.0 - cfg.beta1) * direction
   v = cfg.beta2 * state.v + (1.0 - cfg.beta2) * direction * direction
