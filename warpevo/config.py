@@ -89,7 +89,8 @@ class ESConfig:
   """Added to the update direction as weight_decay·θ."""
   rank_within: str = "all"
   """Centered ranks over every candidate (all, the study) or among the episodes of the same behaviour,
-  averaged over a candidate's episodes (behaviour: each behaviour weighs the same in the update)."""
+  averaged over a candidate's episodes (behaviour: each behaviour weighs the same in the update; on the
+  Hopper it climbed slower and did not stop one behaviour being traded for the other, BENCHMARKS.md)."""
   normalizer_fraction: float = 0.01
   """Fraction of episodes whose observations update the normaliser (the study: ~1%)."""
   normalizer_all: bool = False
