@@ -70,18 +70,20 @@ def reference_update(theta, m, v, t, eps, fitness, lr, b1, b2, e, wd):
   return theta - a * m / (np.sqrt(v) + e), m, v, t
 
 
-def test_update_matches_reference():
-  cfg = ESConfig(pairs=5)
+@pytest.mark.parametrize("lr_decay", [1.0, 0.9])
+def test_update_matches_reference(lr_decay):
+  """Three updates; with es.lr_decay the reference's stepsize is lr·lr_decay^(t−1) at its step t."""
+  cfg = ESConfig(pairs=5, lr_decay=lr_decay)
   rng = np.random.default_rng(3)
   state = openai.ESState.init(rng.standard_normal(12))
   ref = (state.theta.copy(), state.m.copy(), state.v.copy(), 0)
-  for _ in range(3):
+  for step in range(3):
     eps, cand = openai.ask(state, rng, cfg)
     np.testing.assert_allclose(cand[0::2], state.theta + cfg.sigma * eps)
     np.testing.assert_allclose(cand[1::2], state.theta - cfg.sigma * eps)
     fitness = rng.standard_normal(2 * cfg.pairs)
     state = openai.tell(state, eps, centered_ranks(fitness), cfg)
-    ref = reference_update(*ref, eps, fitness, cfg.lr, cfg.beta1, cfg.beta2, cfg.epsilon, cfg.weight_decay)
+    ref = reference_update(*ref, eps, fitness, cfg.lr * lr_decay**step, cfg.beta1, cfg.beta2, cfg.epsilon, cfg.weight_decay)
     np.testing.assert_allclose(state.theta, ref[0], rtol=0, atol=1e-12)
     np.testing.assert_allclose(state.m, ref[1], rtol=0, atol=1e-12)
     np.testing.assert_allclose(state.v, ref[2], rtol=0, atol=1e-12)

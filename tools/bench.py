@@ -23,8 +23,8 @@ Prints ``case.metric value`` lines. Cases:
   post-evaluation fitness first reaches each of ``--levels`` (by default the level the study's protocol
   reaches in warpevo's physics, 889.8, and the paper's two means; ``--curves`` saves the curves, with each
   generation's training return per behaviour; ``--plot`` draws them). Strategy 2 and the standard network
-  at σ 0.02, seed 1, centered ranks over every candidate, unless ``--strategy``, ``--network``, ``--sigma``,
-  ``--seed``, ``--rank-within`` say otherwise.
+  at σ 0.02, seed 1, a constant stepsize, centered ranks over every candidate, unless ``--strategy``, ``--network``, ``--sigma``,
+  ``--seed``, ``--rank-within``, ``--lr-decay`` say otherwise.
   ``--batch R`` trains R seeds from each ``--seed`` side by side, each as it would alone: many seeds'
   fitness per generation in one run's device time, on a batch's slower clock. ``--table`` tabulates saved
   curves per setting and seed (fitness at ``--at`` generations and at the end, when behaviour 2 leaves the
@@ -371,13 +371,22 @@ TTF_DEFAULTS: dict[str, Any] = {
   "strategy": "paired",
   "network": "standard",
   "rank_within": ESConfig.rank_within,
+  "lr_decay": ESConfig.lr_decay,
   "sigma": ESConfig.sigma,
   "batch": 1,
   "seed": Config.seed,
 }
 """What a ttf run trains unless told otherwise (the study's settings, one replication alone); case names and
 plot labels name only what differs from these."""
-_TTF_LABELS = {"strategy": "{}", "network": "{}", "rank_within": "ranks within {}", "sigma": "σ {:g}", "batch": "batch of {}", "seed": "seed {}"}
+_TTF_LABELS = {
+  "strategy": "{}",
+  "network": "{}",
+  "rank_within": "ranks within {}",
+  "lr_decay": "lr decay {:g}",
+  "sigma": "σ {:g}",
+  "batch": "batch of {}",
+  "seed": "seed {}",
+}
 
 
 def time_to_fitness(
@@ -394,6 +403,7 @@ def time_to_fitness(
   seed: int = TTF_DEFAULTS["seed"],
   batch: int = TTF_DEFAULTS["batch"],
   rank_within: str = TTF_DEFAULTS["rank_within"],
+  lr_decay: float = TTF_DEFAULTS["lr_decay"],
 ) -> None:
   """Trains `batch` replications (seeds seed, seed + 1, …) with `pairs` pairs each, side by side in one batch,
   for `seconds` of wall time (after compiling); reports, per replication, the wall time at which its best
@@ -406,8 +416,9 @@ def time_to_fitness(
     f"ttf.{env_name}" + ("" if strategy == d["strategy"] else f".{strategy}") + ("" if network == d["network"] else f".{network}") + f".pairs{pairs}.lr{lr:g}"
   )
   case += "" if rank_within == d["rank_within"] else f".rank_{rank_within}"
+  case += "" if lr_decay == d["lr_decay"] else f".decay{lr_decay:g}"
   case += ("" if sigma == d["sigma"] else f".sigma{sigma:g}") + ("" if batch == d["batch"] else f".batch{batch}")
-  cfg = study_config(env_name, batch, pairs, device, strategy=strategy, network=network, lr=lr, sigma=sigma, rank_within=rank_within)
+  cfg = study_config(env_name, batch, pairs, device, strategy=strategy, network=network, lr=lr, sigma=sigma, rank_within=rank_within, lr_decay=lr_decay)
   cfg.seed = seed
   cfg.budget_steps = 10**12
   tr = Trainer(cfg, device)
@@ -436,6 +447,7 @@ def time_to_fitness(
       "strategy": trained.strategy.name,
       "network": trained.network.type,
       "rank_within": trained.es.rank_within,
+      "lr_decay": trained.es.lr_decay,
       "sigma": trained.es.sigma,
       "batch": batch,
       "seed": rep.seed,
@@ -477,7 +489,7 @@ def plot_curves(curves_json: str, png: str) -> None:
 def _ttf_setting(run: dict) -> str:
   """A curve's setting: what it trained, less the seed and the batch it trained in."""
   run = {**TTF_DEFAULTS, **run}
-  named = "".join(_TTF_LABELS[k].format(run[k]) + ", " for k in ("strategy", "network", "rank_within") if run[k] != TTF_DEFAULTS[k])
+  named = "".join(_TTF_LABELS[k].format(run[k]) + ", " for k in ("strategy", "network", "rank_within", "lr_decay") if run[k] != TTF_DEFAULTS[k])
   return f"{named}{run['pairs']} pairs, lr {run['lr']:g}, σ {run['sigma']:g}"
 
 
@@ -556,6 +568,7 @@ _OPTION_OF = {
   "rollout.check_every": "--check-every",
   "rollout.streams": "--streams",
   "es.lr": "--lr",
+  "es.lr_decay": "--lr-decay",
   "es.sigma": "--sigma",
 }
 """The config key each option of the study and ttf cases sets (what validate's errors name)."""
@@ -578,8 +591,8 @@ def option_error(a: argparse.Namespace) -> str | None:
   twice = sorted({s for s in trained if trained.count(s) > 1})
   if twice:
     return f"--seed {' '.join(map(str, a.seed))} with --batch {a.batch} trains seed {twice[0]} twice; give seeds at least --batch apart"
-  for R, pairs, k, streams, lr, sigma in itertools.product(a.replications, a.pairs, a.check_every, a.streams, a.lr, a.sigma):
-    cfg = study_config(a.env[0], R, pairs, "cpu", lr=lr, sigma=sigma)
+  for R, pairs, k, streams, lr, lr_decay, sigma in itertools.product(a.replications, a.pairs, a.check_every, a.streams, a.lr, a.lr_decay, a.sigma):
+    cfg = study_config(a.env[0], R, pairs, "cpu", lr=lr, lr_decay=lr_decay, sigma=sigma)
     cfg.rollout.check_every, cfg.rollout.streams = k, streams
     try:
       validate(cfg)
@@ -603,6 +616,7 @@ def main() -> None:
   p.add_argument("--episodes", type=int, default=20, help="episodes per behaviour per policy (solver case)")
   p.add_argument("--overlap", nargs="+", choices=("auto", "on", "off"), default=["auto"], help="rollout.overlap (study case; auto: on for CUDA)")
   p.add_argument("--lr", nargs="+", type=float, default=[0.01], help="Adam stepsizes (ttf case)")
+  p.add_argument("--lr-decay", nargs="+", type=float, default=[TTF_DEFAULTS["lr_decay"]], help="es.lr_decay: the stepsize's factor per generation (ttf case)")
   p.add_argument(
     "--rank-within",
     nargs="+",
@@ -668,8 +682,9 @@ def main() -> None:
     solver(a.run, a.iterations, a.episodes, device)
   if "ttf" in a.case:
     curves: dict = {}
-    for strategy, network, rank_within, pairs, lr, sigma, seed in itertools.product(a.strategy, a.network, a.rank_within, a.pairs, a.lr, a.sigma, a.seed):
-      time_to_fitness(a.env[0], pairs, lr, a.seconds, device, a.levels, curves, strategy, network, sigma, seed, a.batch, rank_within)
+    settings = itertools.product(a.strategy, a.network, a.rank_within, a.pairs, a.lr, a.lr_decay, a.sigma, a.seed)
+    for strategy, network, rank_within, pairs, lr, lr_decay, sigma, seed in settings:
+      time_to_fitness(a.env[0], pairs, lr, a.seconds, device, a.levels, curves, strategy, network, sigma, seed, a.batch, rank_within, lr_decay)
       if a.curves:  # rewritten after every run: a call cut off by its time limit keeps the runs it finished
         with open(a.curves, "w") as f:
           json.dump({"env": a.env[0], "device": wp.get_device(device).name, "levels": a.levels, "runs": curves}, f)

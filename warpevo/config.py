@@ -79,6 +79,9 @@ class ESConfig:
   """Perturbation std."""
   lr: float = 0.01
   """Adam stepsize."""
+  lr_decay: float = 1.0
+  """Adam step t takes the stepsize lr·lr_decay^(t−1): 1 keeps it constant (the study); below 1 it shrinks
+  every generation (a schedule: large steps while the behaviours are found, smaller ones to refine them)."""
   beta1: float = 0.9
   """Adam's first-moment decay."""
   beta2: float = 0.999
@@ -228,6 +231,7 @@ def validate(cfg: Config) -> None:
   }
   for key, value in positive.items():
     _check(value > 0, f"{key}={value} must be > 0")
+  _check(0 < cfg.es.lr_decay <= 1, f"es.lr_decay={cfg.es.lr_decay} must be in (0, 1]")
   _check(cfg.max_generations is None or cfg.max_generations > 0, f"max_generations={cfg.max_generations} must be > 0")
   _check(cfg.wall_limit is None or cfg.wall_limit > 0, f"wall_limit={cfg.wall_limit} must be > 0")
   _check(0 <= cfg.es.beta1 < 1 and 0 <= cfg.es.beta2 < 1, f"es.beta1={cfg.es.beta1}, es.beta2={cfg.es.beta2} must be in [0, 1)")

@@ -3,7 +3,7 @@
 ``ask`` draws B antithetic pairs; the 2B candidates are interleaved ``[θ+σε_0, θ−σε_0, θ+σε_1, …]``.
 ``tell`` takes their utilities u (centered ranks, ``shaping.utilities``), pair weights w_b = u(+b) − u(−b), the gradient
 g = Σ_b w_b·ε_b / (2B) (no division by σ), the direction −g + λ·θ (weight decay λ), and one Adam step
-θ ← θ − a·m/(√v + ε) with a = lr·√(1 − β2^t)/(1 − β1^t).
+θ ← θ − a·m/(√v + ε) with a = lr·lr_decay^(t−1)·√(1 − β2^t)/(1 − β1^t) (lr_decay 1 in the study).
 """
 
 from __future__ import annotations
@@ -50,6 +50,6 @@ def tell(state: ESState, eps: np.ndarray, utility: np.ndarray, cfg: ESConfig) ->
   t = state.t + 1
   m = cfg.beta1 * state.m + (1.0 - cfg.beta1) * direction
   v = cfg.beta2 * state.v + (1.0 - cfg.beta2) * direction * direction
-  a = cfg.lr * np.sqrt(1.0 - cfg.beta2**t) / (1.0 - cfg.beta1**t)
+  a = cfg.lr * cfg.lr_decay ** (t - 1) * np.sqrt(1.0 - cfg.beta2**t) / (1.0 - cfg.beta1**t)
   theta = state.theta - a * m / (np.sqrt(v) + cfg.epsilon)
   return ESState(theta=theta, m=m, v=v, t=t)
