@@ -61,14 +61,15 @@ def test_solver_case_caps_the_solver_loop_and_compares_returns(tmp_path, capsys)
 
 def test_ttf_case_trains_the_strategy_and_network_it_names(capsys):
   """Zero seconds after the compiling generation: one generation, the case named after the strategy,
-  network, σ and seed, and a batch as wide as strategy 1's (3 individuals × 2 behaviours + 4 post-evaluation episodes)."""
+  network, stepsize schedule, σ and seed, and a batch as wide as strategy 1's (3 individuals × 2 behaviours + 4
+  post-evaluation episodes)."""
   curves: dict = {}
-  bench.time_to_fitness("hopper", 1, 0.01, 0.0, "cpu", [1e9], curves, strategy="per_behaviour", network="gated", sigma=0.05, seed=3)
-  case = "ttf.hopper.per_behaviour.gated.pairs1.lr0.01.sigma0.05.seed3"
+  bench.time_to_fitness("hopper", 1, 0.01, 0.0, "cpu", [1e9], curves, strategy="per_behaviour", network="gated", sigma=0.05, seed=3, lr_decay=0.9)
+  case = "ttf.hopper.per_behaviour.gated.pairs1.lr0.01.decay0.9.sigma0.05.seed3"
   out = _metrics(capsys, "ttf.")
   assert float(out[f"{case}.generations"]) == 1 and float(out[f"{case}.s_to_1e+09"]) == np.inf
   run = curves[case]
-  assert (run["strategy"], run["network"], run["sigma"], run["seed"], run["worlds"]) == ("per_behaviour", "gated", 0.05, 3, 10)
+  assert (run["strategy"], run["network"], run["lr_decay"], run["sigma"], run["seed"], run["worlds"]) == ("per_behaviour", "gated", 0.9, 0.05, 3, 10)
   (point,) = run["curve"]
   assert point[1] > 0 and len(point[3]) == 2 and np.all(np.isfinite(point[3]))
 
@@ -117,6 +118,14 @@ def _run(best: list, sigma: float, seed: int, b2: list | None = None) -> dict:
   }
 
 
+def test_ttf_setting_names_what_differs_from_the_defaults():
+  """A curve's setting names a stepsize schedule beside lr; curves saved before a key existed (no
+  lr_decay, no rank_within) read as its default."""
+  assert bench._ttf_setting(_run([None], 0.02, 1)) == "4 pairs, lr 0.1, σ 0.02"
+  assert bench._ttf_setting({**_run([None], 0.1, 1), "lr_decay": 0.99}) == "4 pairs, lr 0.1·0.99^(t−1), σ 0.1"
+  assert bench._ttf_setting({**_run([None], 0.1, 1), "rank_within": "behaviour"}) == "ranks within behaviour, 4 pairs, lr 0.1, σ 0.1"
+
+
 def test_ttf_table_tabulates_each_seed_and_compares_settings(tmp_path, capsys):
   """Three seeds at σ 0.02 (one file) and three at σ 0.1 (another, one seed ending early): the fitness at a
   generation and at the end with the mean (population sd), "–" at generation 1 (no post-evaluation yet, so
@@ -152,6 +161,7 @@ def test_table_refuses_bad_curves_files_in_one_line(tmp_path, monkeypatch, capsy
     (["--table", one, one], f"--table {one}: hopper, CPU: 4 pairs, lr 0.1, σ 0.02, seed 1 is in more than one curve; give each seed once"),
     (["--table", one, "--at", "0"], "--at 0: must be ≥ 1"),
     (["--case", "ttf", "--sigma", "0.1", "0"], "es.sigma=0.0 must be > 0 (bench.py's --sigma)"),
+    (["--case", "ttf", "--lr-decay", "1.5"], "es.lr_decay=1.5 must be in (0, 1] (bench.py's --lr-decay)"),
     (["--case", "study", "--check-every", "0"], "rollout.check_every=0 must be > 0 (bench.py's --check-every)"),
     (["--seconds", "-1"], "--seconds -1: must be ≥ 0"),
     (["--case", "ttf", "--seed", "1", "2", "--batch", "2"], "--seed 1 2 with --batch 2 trains seed 2 twice; give seeds at least --batch apart"),

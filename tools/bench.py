@@ -489,8 +489,9 @@ def plot_curves(curves_json: str, png: str) -> None:
 def _ttf_setting(run: dict) -> str:
   """A curve's setting: what it trained, less the seed and the batch it trained in."""
   run = {**TTF_DEFAULTS, **run}
-  named = "".join(_TTF_LABELS[k].format(run[k]) + ", " for k in ("strategy", "network", "rank_within", "lr_decay") if run[k] != TTF_DEFAULTS[k])
-  return f"{named}{run['pairs']} pairs, lr {run['lr']:g}, σ {run['sigma']:g}"
+  named = "".join(_TTF_LABELS[k].format(run[k]) + ", " for k in ("strategy", "network", "rank_within") if run[k] != TTF_DEFAULTS[k])
+  decay = "" if run["lr_decay"] == TTF_DEFAULTS["lr_decay"] else f"·{run['lr_decay']:g}^(t−1)"
+  return f"{named}{run['pairs']} pairs, lr {run['lr']:g}{decay}, σ {run['sigma']:g}"
 
 
 def leaves_fall(curve: list, fall: float) -> int | None:
