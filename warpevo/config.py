@@ -81,7 +81,9 @@ class ESConfig:
   """Adam stepsize."""
   lr_decay: float = 1.0
   """Adam step t takes the stepsize lr·lr_decay^(t−1): 1 keeps it constant (the study); below 1 it shrinks
-  every generation (a schedule: large steps while the behaviours are found, smaller ones to refine them)."""
+  every generation (a schedule: large steps while the behaviours are found, smaller ones to refine them; on
+  the Hopper 0.99 climbed no faster than a constant lr 0.1 and kept one behaviour traded for the other,
+  BENCHMARKS.md)."""
   beta1: float = 0.9
   """Adam's first-moment decay."""
   beta2: float = 0.999
