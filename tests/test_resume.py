@@ -133,6 +133,13 @@ def test_resume_refuses_changes_and_bad_dirs(uninterrupted, tmp_path):
     check_overrides([f"resume={d}", "env=ant"])
   check_overrides([f"resume={d}", "max_generations=9", "quiet=false"])  # allowed: extends the run
   check_overrides([f"resume={d}", "es.sigma=0.5", "resume_force=true"])
+  records = resume.load(str(d))
+  for rec in records.values():  # as a run logged before es.lr_decay and es.rank_within existed
+    del rec.config["es"]["lr_decay"], rec.config["es"]["rank_within"]
+  cfg = resume.resolve(records, ["max_generations=9"], False)
+  assert (cfg.es.lr_decay, cfg.es.rank_within, cfg.es.sigma) == (1.0, "all", 0.02)
+  with pytest.raises(ValueError, match=r"es.lr_decay=0.5 differs from the run's es.lr_decay=1.0"):
+    resume.resolve(records, ["max_generations=9", "es.lr_decay=0.5"], False)
   (d / "seed_1.mcap").write_bytes(b"junk")
   with pytest.raises(UsageError, match="not a readable warpevo log"):
     check_overrides([f"resume={d}"])

@@ -3,7 +3,8 @@
 The resumed run takes the config logged by the run itself; overrides on the resume command line may change
 only what cannot change results so far (``RESUMABLE``: output, device, check cadence, overlap, streams, sharing, together, and the budget or
 generation limit, to extend or end a run — also a finished one). Any other change is refused, unless
-``resume_force=true``.
+``resume_force=true``. A key the run's log predates reads as its default: every key added to the config
+keeps, at its default, what warpevo did before it existed, so an older run resumes unchanged.
 Each replication restarts from its own last checkpoint; its log is rewritten up to that generation and
 continued (see warpevo.log.writer.continue_log).
 """
@@ -87,15 +88,15 @@ def resolve(records: dict[int, RunRecord], overrides: list[str], force: bool) ->
       dotlist.append(o.lstrip("+"))
   merged = OmegaConf.merge(OmegaConf.structured(Config), logged, OmegaConf.from_dotlist(dotlist))
   cfg = to_config(merged)
-  new, old = flat(dataclasses.asdict(cfg)), flat(logged)
-  changed = [k for k in new if k not in RESUMABLE and new[k] != old.get(k)]
+  new, old = flat(dataclasses.asdict(cfg)), flat(dataclasses.asdict(Config())) | flat(logged)
+  changed = [k for k in new if k not in RESUMABLE and new[k] != old[k]]
   run_dir = str(Path(next(iter(records.values())).path).parent)
   if finished(run_dir) and not any(new[k] != old.get(k) for k in ("budget_steps", "max_generations")):
     raise ValueError(f"resume={run_dir!r}: the run already finished (summary.json is there); raise max_generations or budget_steps to extend it")
   if changed and not force:
     k = changed[0]
     raise ValueError(
-      f"resume: {k}={new[k]} differs from the run's {k}={old.get(k)} and would change its results; resumable keys: {', '.join(sorted(RESUMABLE - {'resume', 'resume_force'}))} (or resume_force=true)"
+      f"resume: {k}={new[k]} differs from the run's {k}={old[k]} and would change its results; resumable keys: {', '.join(sorted(RESUMABLE - {'resume', 'resume_force'}))} (or resume_force=true)"
     )
   seeds = {cfg.seed + k for k in range(cfg.replications)}
   if set(records) != seeds:
