@@ -91,7 +91,7 @@ def resolve(records: dict[int, RunRecord], overrides: list[str], force: bool) ->
   new, old = flat(dataclasses.asdict(cfg)), flat(dataclasses.asdict(Config())) | flat(logged)
   changed = [k for k in new if k not in RESUMABLE and new[k] != old[k]]
   run_dir = str(Path(next(iter(records.values())).path).parent)
-  if finished(run_dir) and not any(new[k] != old.get(k) for k in ("budget_steps", "max_generations")):
+  if finished(run_dir) and not any(new[k] != old[k] for k in ("budget_steps", "max_generations")):
     raise ValueError(f"resume={run_dir!r}: the run already finished (summary.json is there); raise max_generations or budget_steps to extend it")
   if changed and not force:
     k = changed[0]
