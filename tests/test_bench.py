@@ -149,6 +149,16 @@ def test_ttf_table_tabulates_each_seed_and_compares_settings(tmp_path, capsys):
   assert f"- {a} against {b}, at the end (3 and 3 seeds): U 0, p 0.1, effect -1.00" in lines
 
 
+def test_plot_colours_each_setting_once_with_its_seeds(tmp_path):
+  """Two seeds at σ 0.02 and one at σ 0.1 in one file: the legend names each setting once, as --table does,
+  with its worlds and seed count, and the PNG is written."""
+  runs = {"a1": _run([None, 10], 0.02, 1), "a2": _run([None, 20], 0.02, 2), "b1": {**_run([None, 30], 0.1, 1), "worlds": 17}}
+  png = tmp_path / "ttf.png"
+  labels = bench.plot_curves(_curves_file(tmp_path / "c.json", runs), str(png))
+  assert labels == ["4 pairs, lr 0.1, σ 0.02 (9 worlds, 2 seeds)", "4 pairs, lr 0.1, σ 0.1 (17 worlds, 1 seed)"]
+  assert png.stat().st_size > 0
+
+
 def test_table_refuses_bad_curves_files_in_one_line(tmp_path, monkeypatch, capsys):
   """A missing file, a file that is not a curves file, the same seed of a setting twice, --at 0, values that
   the training config refuses or that cannot count, and a --seed list that --batch overlaps each end the

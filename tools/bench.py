@@ -378,15 +378,8 @@ TTF_DEFAULTS: dict[str, Any] = {
 }
 """What a ttf run trains unless told otherwise (the study's settings, one replication alone); case names and
 plot labels name only what differs from these."""
-_TTF_LABELS = {
-  "strategy": "{}",
-  "network": "{}",
-  "rank_within": "ranks within {}",
-  "lr_decay": "lr decay {:g}",
-  "sigma": "σ {:g}",
-  "batch": "batch of {}",
-  "seed": "seed {}",
-}
+_TTF_LABELS = {"strategy": "{}", "network": "{}", "rank_within": "ranks within {}"}
+"""How a setting's name (_ttf_setting) words the choices it names only where they differ from the defaults."""
 
 
 def time_to_fitness(
@@ -461,8 +454,9 @@ def time_to_fitness(
       emit(name, f"s_to_{level:g}", hit)
 
 
-def plot_curves(curves_json: str, png: str) -> None:
-  """Best post-evaluation fitness against wall time, one line per (pairs, lr)."""
+def plot_curves(curves_json: str, png: str) -> list[str]:
+  """Best post-evaluation fitness against wall time, one line per seed and one colour per setting (named as
+  --table names it, with its seeds' count); returns the legend's labels. The levels are dashed."""
   import matplotlib
 
   matplotlib.use("Agg")
@@ -470,20 +464,28 @@ def plot_curves(curves_json: str, png: str) -> None:
 
   with open(curves_json) as f:
     data = json.load(f)
-  fig, ax = plt.subplots(figsize=(6, 4))
+  settings: dict[str, list[dict]] = {}
   for run in data["runs"].values():
-    c = [p for p in run["curve"] if p[2] is not None]
-    kind = "".join(_TTF_LABELS[k].format(run[k]) + ", " for k, default in TTF_DEFAULTS.items() if run.get(k, default) != default)
-    ax.plot([p[0] for p in c], [p[2] for p in c], label=f"{kind}{run['pairs']} pairs ({run['worlds']} worlds), lr {run['lr']:g}")
+    settings.setdefault(_ttf_setting(run), []).append(run)
+  fig, ax = plt.subplots(figsize=(7, 4.5))
+  labels = []
+  for i, (setting, runs) in enumerate(settings.items()):
+    worlds = sorted({run["worlds"] for run in runs})
+    labels.append(f"{setting} ({'/'.join(map(str, worlds))} worlds, {len(runs)} seed{'s' * (len(runs) > 1)})")
+    for j, run in enumerate(runs):
+      c = [p for p in run["curve"] if p[2] is not None]
+      ax.plot([p[0] for p in c], [p[2] for p in c], color=f"C{i}", lw=1.2, label=labels[-1] if j == 0 else None)
   for level in data["levels"]:
     ax.axhline(level, color="grey", lw=0.8, ls="--")
+    ax.text(1.0, level, f" {level:g}", transform=ax.get_yaxis_transform(), va="center", fontsize=7, color="grey")
   ax.set_xlabel("wall time after compile (s)")
   ax.set_ylabel("best post-evaluation fitness")
-  defaults = ", ".join(_TTF_LABELS[k].format(v) for k, v in TTF_DEFAULTS.items())
-  ax.set_title(f"{data['env']} — {data['device']}\n({defaults} unless labelled)", fontsize=9)
-  ax.legend(fontsize=8)
+  ax.set_title(f"{data['env']} — {data['device']}", fontsize=9)
+  ax.legend(fontsize=8, loc="upper left")
   fig.tight_layout()
   fig.savefig(png, dpi=120)
+  plt.close(fig)
+  return labels
 
 
 def _ttf_setting(run: dict) -> str:
