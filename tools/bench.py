@@ -491,7 +491,7 @@ def plot_curves(curves_json: str, png: str) -> list[str]:
 def _ttf_setting(run: dict) -> str:
   """A curve's setting: what it trained, less the seed and the batch it trained in."""
   run = {**TTF_DEFAULTS, **run}
-  named = "".join(_TTF_LABELS[k].format(run[k]) + ", " for k in ("strategy", "network", "rank_within") if run[k] != TTF_DEFAULTS[k])
+  named = "".join(label.format(run[k]) + ", " for k, label in _TTF_LABELS.items() if run[k] != TTF_DEFAULTS[k])
   decay = "" if run["lr_decay"] == TTF_DEFAULTS["lr_decay"] else f"·{run['lr_decay']:g}^(t−1)"
   return f"{named}{run['pairs']} pairs, lr {run['lr']:g}{decay}, σ {run['sigma']:g}"
 
