@@ -2,5 +2,6 @@
 
 Pure Warp, no orchestration: each module holds the kernels of one concern and the host code in
 ``warpevo.rollout`` launches them. Every kernel runs one thread per world (or per contact) and
-skips worlds whose episode has ended, so a finished world's return and length freeze.
+skips worlds whose episode has ended, so a finished world's return and length freeze; ``noop`` alone
+is for tools/bench.py, which times launches that do no work.
 """

@@ -34,8 +34,17 @@ def test_counted_launches_counts_nonempty_launches_and_restores_warp():
 def test_throughput_case_reports_every_metric(capsys):
   bench.throughput("hopper", 4, "cpu", steps=2, repeats=1)
   out = _metrics(capsys, "throughput.")
-  for metric in ("ratio", "raw_control_steps_per_s", "launches_per_control_step", "us_per_launch", "stage.physics.us_per_world_step"):
+  for metric in (
+    "ratio",
+    "raw_control_steps_per_s",
+    "raw_ms_per_control_step",
+    "launches_per_control_step",
+    "us_per_launch",
+    "stage.physics.us_per_world_step",
+  ):
     assert float(out[f"throughput.hopper.n4.{metric}"]) > 0, metric
+  # As many launches with no work cost a part of the control step, not all of it.
+  assert 0 < float(out["throughput.hopper.n4.launch_share"]) < 1
   # Four substeps of MJWarp (dozens of kernels each) plus warpevo's own launches.
   assert float(out["throughput.hopper.n4.launches_per_control_step"]) > 4 * 50
 

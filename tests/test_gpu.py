@@ -6,6 +6,7 @@ import pytest
 from conftest import make_rollout, one_done_at_resume, random_params
 
 from warpevo.config import Config, EnvConfig, StrategyConfig
+from warpevo.tools import bench
 from warpevo.trainer import Runner, Trainer
 
 pytestmark = pytest.mark.gpu
@@ -96,3 +97,11 @@ def test_narrow_slot_on_cuda():
   np.testing.assert_array_equal(t.reps[1].es.theta, done.reps[1].es.theta)
   assert all(np.isfinite(r.best_post.fitness) for r in t.reps)
   assert sorted(t.best_episodes()) == [5, 6, 7] and [e["behaviour"] for e in t.best_episodes()[6]] == [0, 1]
+
+
+def test_throughput_case_splits_the_control_step_into_launches_and_work(capsys):
+  """On CUDA, as on the CPU (test_bench), the control step's launches with no work cost part of it."""
+  bench.throughput("hopper", 8, "cuda:0", steps=2, repeats=1)
+  out = dict(line.rsplit(" ", 1) for line in capsys.readouterr().out.splitlines() if line.startswith("throughput."))
+  assert 0 < float(out["throughput.hopper.n8.launch_share"]) < 1
+  assert float(out["throughput.hopper.n8.noop_ms_per_control_step"]) > 0

@@ -8,6 +8,9 @@ Prints ``case.metric value`` lines. Cases:
   physics work.
   Each stage of the control step is also timed alone (``stage.*``: the per-stage tree, µs per world-step),
   and the kernel launches per control step are counted (``launches_per_control_step``, ``us_per_launch``).
+  The launch floor: as many launches of a kernel with no work, one thread per world, captured and replayed
+  the same way (``noop_ms_per_control_step``); ``launch_share`` is its fraction of the control step, the rest
+  is the work inside the kernels (at small batches, each kernel's per-world serial work).
 - ``study``: wall time per generation at the study's population for R replications side by side, and the
   fraction of it spent in physics, policy, the other kernels, launches/syncs, transfers, numpy ES, Python
   (``--streams S``: the replications split into S batches on S CUDA streams; ``--overlap on off``: with and
@@ -70,6 +73,7 @@ from warpevo.config import (
 )
 from warpevo.device import resolve
 from warpevo.envs import get_env
+from warpevo.kernels.noop import noop
 from warpevo.network import NetworkSpec
 from warpevo.rollout import Rollout, Timing, policy_network
 from warpevo.tools import replay
@@ -173,12 +177,23 @@ def throughput(env_name: str, nworld: int, device: str, steps: int, repeats: int
   sec_rollout = _timed_graph(rollout_steps, device, 1, repeats, before=r.start) / steps
   sec_raw = _timed_graph(raw_steps, device, 1, repeats, before=r.start) / steps
   emit(case, "raw_control_steps_per_s", nworld / sec_raw)
+  emit(case, "raw_ms_per_control_step", 1e3 * sec_raw)
   emit(case, "raw_physics_steps_per_s", nworld * r.substeps / sec_raw)
   emit(case, "rollout_control_steps_per_s", nworld / sec_rollout)
   emit(case, "us_per_world_step", 1e6 * sec_rollout / nworld)
   emit(case, "ratio", sec_raw / sec_rollout)
   emit(case, "launches_per_control_step", launches[0] / steps)
   emit(case, "us_per_launch", 1e6 * sec_rollout * steps / launches[0])
+  flags = wp.zeros(nworld, dtype=int, device=device)
+  per_step = round(launches[0] / steps)
+
+  def noop_launches():
+    for _ in range(per_step):
+      wp.launch(noop, dim=nworld, inputs=[flags])
+
+  sec_noop = _timed_graph(noop_launches, device, steps, repeats)
+  emit(case, "noop_ms_per_control_step", 1e3 * sec_noop)
+  emit(case, "launch_share", sec_noop / sec_rollout)
   # The per-stage tree: each stage timed alone. Physics alone continues from the last state with the last
   # controls held — the baseline of runs 1–2 in BENCHMARKS.md; held controls let MJWarp's solver converge in
   # fewer iterations, so that baseline is cheaper than the physics the rollout runs.
