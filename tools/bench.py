@@ -10,7 +10,7 @@ Prints ``case.metric value`` lines. Cases:
   and the kernel launches per control step are counted (``launches_per_control_step``, ``us_per_launch``).
   The launch floor: as many launches of a kernel with no work, one thread per world, captured and replayed
   the same way (``noop_ms_per_control_step``); ``launch_share`` is its fraction of the control step, the rest
-  is the work inside the kernels (at small batches, each kernel's per-world serial work).
+  is the work inside the kernels.
 - ``study``: wall time per generation at the study's population for R replications side by side, and the
   fraction of it spent in physics, policy, the other kernels, launches/syncs, transfers, numpy ES, Python
   (``--streams S``: the replications split into S batches on S CUDA streams; ``--overlap on off``: with and
