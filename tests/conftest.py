@@ -42,6 +42,11 @@ def make_rollout(
   return Rollout(env, EnvConfig(name=env_name, max_steps=max_steps, **env_kw), physics or PhysicsConfig(), net, nworld, device, RolloutConfig(check_every=10))
 
 
+def bench_metrics(capsys, case: str) -> dict[str, str]:
+  """The `case.metric value` lines tools/bench.py printed so far whose name starts with case, by name."""
+  return dict(line.rsplit(" ", 1) for line in capsys.readouterr().out.splitlines() if line.startswith(case))
+
+
 def random_params(net: NetworkSpec, n: int, seed: int = 0, scale: float = 0.02) -> np.ndarray:
   rng = np.random.default_rng(seed)
   theta = net.init(rng)

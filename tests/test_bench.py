@@ -6,13 +6,9 @@ import json
 import numpy as np
 import pytest
 import warp as wp
+from conftest import bench_metrics
 
 from warpevo.tools import bench
-
-
-def _metrics(capsys, case: str) -> dict[str, str]:
-  """The `case.metric value` lines printed so far whose name starts with case, by name."""
-  return dict(line.rsplit(" ", 1) for line in capsys.readouterr().out.splitlines() if line.startswith(case))
 
 
 @wp.kernel
@@ -33,7 +29,7 @@ def test_counted_launches_counts_nonempty_launches_and_restores_warp():
 
 def test_throughput_case_reports_every_metric(capsys):
   bench.throughput("hopper", 4, "cpu", steps=2, repeats=1)
-  out = _metrics(capsys, "throughput.")
+  out = bench_metrics(capsys, "throughput.")
   for metric in (
     "ratio",
     "raw_control_steps_per_s",
@@ -59,7 +55,7 @@ def test_solver_case_caps_the_solver_loop_and_compares_returns(tmp_path, capsys)
   cfg.es.pairs = 2
   run(cfg, str(tmp_path))
   bench.solver(str(tmp_path), [10, 1], episodes=2, device="cpu")
-  out = _metrics(capsys, "solver.")
+  out = bench_metrics(capsys, "solver.")
   m = {k: float(v) for k, v in out.items()}
   assert m["solver.hopper.it1.solver_loop_iterations_per_substep"] <= 1 < m["solver.hopper.it10.solver_loop_iterations_per_substep"]
   assert m["solver.hopper.it1.launches_per_control_step"] < m["solver.hopper.it10.launches_per_control_step"]
@@ -75,7 +71,7 @@ def test_ttf_case_trains_the_strategy_and_network_it_names(capsys):
   curves: dict = {}
   bench.time_to_fitness("hopper", 1, 0.01, 0.0, "cpu", [1e9], curves, strategy="per_behaviour", network="gated", sigma=0.05, seed=3, lr_decay=0.9)
   case = "ttf.hopper.per_behaviour.gated.pairs1.lr0.01.decay0.9.sigma0.05.seed3"
-  out = _metrics(capsys, "ttf.")
+  out = bench_metrics(capsys, "ttf.")
   assert float(out[f"{case}.generations"]) == 1 and float(out[f"{case}.s_to_1e+09"]) == np.inf
   run = curves[case]
   assert (run["strategy"], run["network"], run["lr_decay"], run["sigma"], run["seed"], run["worlds"]) == ("per_behaviour", "gated", 0.9, 0.05, 3, 10)
@@ -89,7 +85,7 @@ def test_ttf_batch_trains_each_seed_as_it_would_alone(capsys):
   curves: dict = {}
   bench.time_to_fitness("hopper", 1, 0.01, 2.0, "cpu", [1e9], curves, batch=2)
   bench.time_to_fitness("hopper", 1, 0.01, 2.0, "cpu", [1e9], curves, seed=2)
-  out = _metrics(capsys, "ttf.")
+  out = bench_metrics(capsys, "ttf.")
   assert {"ttf.hopper.pairs1.lr0.01.batch2.generations", "ttf.hopper.pairs1.lr0.01.batch2.seed2.generations"} <= set(out)
   pair, alone = curves["ttf.hopper.pairs1.lr0.01.batch2.seed2"], curves["ttf.hopper.pairs1.lr0.01.seed2"]
   assert (pair["batch"], pair["seed"], alone["batch"], curves["ttf.hopper.pairs1.lr0.01.batch2"]["seed"]) == (2, 2, 1, 1)
