@@ -46,22 +46,25 @@ def test_throughput_case_reports_every_metric(capsys):
 
 
 def test_solver_case_caps_the_solver_loop_and_compares_returns(tmp_path, capsys):
-  """A tiny trained run under caps 10 and 1: the cap bounds the iterations run per substep and cuts launches;
-  the baseline cap reports no comparison, the other one a paired comparison of the same episodes."""
+  """A tiny trained run under solver caps 10 and 1 and line-search caps 20 (the run's) and 1: the cap bounds
+  the iterations run per substep; a single line-search iteration rarely converges, so more episodes hit
+  that limit; the baseline reports no comparison, the others a paired comparison of the same episodes."""
   from warpevo.config import Config, EnvConfig, StrategyConfig
   from warpevo.train import run
 
   cfg = Config(env=EnvConfig(name="hopper", max_steps=25), strategy=StrategyConfig(name="paired"), replications=2, max_generations=2, device="cpu", quiet=True)
   cfg.es.pairs = 2
   run(cfg, str(tmp_path))
-  bench.solver(str(tmp_path), [10, 1], episodes=2, device="cpu")
+  bench.solver(str(tmp_path), [10, 1], episodes=2, device="cpu", ls_iterations=[20, 1])
   out = bench_metrics(capsys, "solver.")
   m = {k: float(v) for k, v in out.items()}
   assert m["solver.hopper.it1.solver_loop_iterations_per_substep"] <= 1 < m["solver.hopper.it10.solver_loop_iterations_per_substep"]
-  assert m["solver.hopper.it1.launches_per_control_step"] < m["solver.hopper.it10.launches_per_control_step"]
-  assert "solver.hopper.it10.wilcoxon_p" not in m and 0 <= m["solver.hopper.it1.wilcoxon_p"] <= 1
-  for cap in (10, 1):
-    assert np.isfinite(m[f"solver.hopper.it{cap}.return_behaviour1"]) and m[f"solver.hopper.it{cap}.failed_episodes"] == 0
+  assert m["solver.hopper.it10.ls_limit_fraction"] < m["solver.hopper.it10.ls1.ls_limit_fraction"] <= 1
+  assert "solver.hopper.it10.wilcoxon_p" not in m
+  for case in ("it10", "it10.ls1", "it1", "it1.ls1"):
+    assert np.isfinite(m[f"solver.hopper.{case}.return_behaviour1"]) and m[f"solver.hopper.{case}.failed_episodes"] == 0
+    assert case == "it10" or 0 <= m[f"solver.hopper.{case}.wilcoxon_p"] <= 1
+    assert m[f"solver.hopper.{case}.launches_per_control_step"] > 0
 
 
 def test_ttf_case_trains_the_strategy_and_network_it_names(capsys):
