@@ -39,6 +39,7 @@ def reset_worlds(
   term_sums_out: wp.array2d(dtype=float),
   length_out: wp.array(dtype=int),
   reason_out: wp.array(dtype=int),
+  episode_overflow_out: wp.array(dtype=int),
   feet_contact_out: wp.array2d(dtype=float),
   obs_sum_out: wp.array2d(dtype=wp.float64),
   obs_sumsq_out: wp.array2d(dtype=wp.float64),
@@ -54,6 +55,7 @@ def reset_worlds(
   returns_out[w] = 0.0
   length_out[w] = 0
   reason_out[w] = 0
+  episode_overflow_out[w] = 0
   obs_count_out[w] = 0
   for k in range(term_sums_out.shape[1]):
     term_sums_out[w, k] = 0.0

@@ -2,6 +2,8 @@
 
 Reasons (``reason_out``): RUNNING 0, FELL 1 (torso z ≤ z_fall or |pitch| ≥ pitch_limit), TIMEOUT 2 (the step
 limit), NONFINITE 3 (non-finite qpos, qvel, ctrl or return), OVERFLOW 4 (an MJWarp capacity overflow in the world).
+The world's MJWarp overflow bits as its episode ends are kept in ``episode_overflow_out`` (they are sticky from the
+reset on, so they tell what happened during the live steps: e.g. a line search that hit ``ls_iterations``).
 A finished world's qpos is set to ``park_qpos`` (the reset pose lifted far above the floor) and its qvel to
 zero (ctrl too), so it generates no contacts that could overflow the buffers the live worlds share.
 """
@@ -39,6 +41,7 @@ def terminate(
   length_out: wp.array(dtype=int),
   reason_out: wp.array(dtype=int),
   done_out: wp.array(dtype=int),
+  episode_overflow_out: wp.array(dtype=int),
 ):
   """length_out (nworld,) counts live control steps."""
   w = wp.tid()
@@ -69,6 +72,7 @@ def terminate(
     return
   reason_out[w] = reason
   done_out[w] = 1
+  episode_overflow_out[w] = overflow_in[w]
   for i in range(qpos_out.shape[1]):
     qpos_out[w, i] = park_qpos[i]
   for i in range(qvel_out.shape[1]):

@@ -34,6 +34,7 @@ COLUMNS = (
   "best_post_fitness",
   "length_mean",
   "failed",
+  "ls_limit",
 )
 
 

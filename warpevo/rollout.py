@@ -34,6 +34,9 @@ from .network import NetworkSpec
 
 # MJWarp overflow bits that mean a capacity was exceeded (its results are then wrong, not just inexact).
 OVERFLOW_MASK = int(mjw.OverflowType.NEFC | mjw.OverflowType.NJMAX_NNZ | mjw.OverflowType.BROADPHASE | mjw.OverflowType.NARROWPHASE | mjw.OverflowType.CCD)
+# The bit MJWarp sets in a world whose line search ran out of ``ls_iterations`` without converging: the step
+# then takes the best point found so far, a result inexact but not wrong, so such episodes are counted, not failed.
+LS_LIMIT = int(mjw.OverflowType.LS_ITERATIONS)
 REASONS = ("running", "fell", "timeout", "nonfinite", "overflow")
 
 
@@ -45,7 +48,8 @@ class RolloutResult:
   lengths: np.ndarray  # int; live control steps
   reasons: np.ndarray  # int; index into REASONS
   term_sums: np.ndarray  # (nworld, nterm) episode sums of every reward term, unweighted
-  overflow: np.ndarray  # int; MJWarp overflow bits (masked by OVERFLOW_MASK)
+  overflow: np.ndarray  # int; MJWarp overflow bits of the episode's live steps (masked by OVERFLOW_MASK)
+  ls_limit: np.ndarray  # bool; the line search hit physics.ls_iterations at least once in the episode
   obs_sum: np.ndarray  # (nworld, nobs) float64; sums of the raw observations acted on (collecting worlds)
   obs_sumsq: np.ndarray  # (nworld, nobs) float64
   obs_count: np.ndarray  # int; observations summed
@@ -194,6 +198,7 @@ class Rollout:
       self.term_sums = wp.zeros((n, len(env.terms)), dtype=f32)
       self.lengths = wp.zeros(n, dtype=i32)
       self.reasons = wp.zeros(n, dtype=i32)
+      self.episode_overflow = wp.zeros(n, dtype=i32)  # d.overflow as the episode ended
       self.done = wp.zeros(n, dtype=i32)
       self.reset_mask = wp.zeros(n, dtype=i32)
       self.skip = wp.zeros(n, dtype=i32)
@@ -269,6 +274,7 @@ class Rollout:
         self.term_sums,
         self.lengths,
         self.reasons,
+        self.episode_overflow,
         self.feet,
         self.obs_sum,
         self.obs_sumsq,
@@ -363,6 +369,7 @@ class Rollout:
         self.lengths,
         self.reasons,
         self.done,
+        self.episode_overflow,
       ],
     )
 
@@ -466,7 +473,7 @@ class Rollout:
     """The current per-world outcomes (a finished world's are final)."""
     t0 = time.perf_counter()
     returns, lengths, reasons, term_sums, overflow, obs_sum, obs_sumsq, obs_count = self._read(
-      self.returns, self.lengths, self.reasons, self.term_sums, self.d.overflow, self.obs_sum, self.obs_sumsq, self.obs_count
+      self.returns, self.lengths, self.reasons, self.term_sums, self.episode_overflow, self.obs_sum, self.obs_sumsq, self.obs_count
     )
     result = RolloutResult(
       returns=returns.astype(np.float64),
@@ -474,6 +481,7 @@ class Rollout:
       reasons=reasons,
       term_sums=term_sums.astype(np.float64),
       overflow=overflow & OVERFLOW_MASK,
+      ls_limit=(overflow & LS_LIMIT) != 0,
       obs_sum=obs_sum,
       obs_sumsq=obs_sumsq,
       obs_count=obs_count,

@@ -77,6 +77,8 @@ def _progress(gen_stats: list, cfg: Config, started: float, generation: int, fra
     if failed
     else ""
   )
+  ls_limit = sum(s["ls_limit"] for _, s in gen_stats)
+  bad += f" | line-search limit in {ls_limit} episodes" if ls_limit else ""
   return f"gen {generation:5d} | steps {_si(steps.mean())}/{_si(cfg.budget_steps)} | best {np.nanmean(best):9.2f} | best post {post_s} | {np.mean([s['wall']['generation'] for _, s in gen_stats]):6.3f} s/gen | ETA {eta:6.0f} s{bad}"
 
 

@@ -320,6 +320,7 @@ class Trainer:
       "length_mean": float(res.lengths[lo:mid].mean()),
       "reasons": {name: int(np.sum(reasons == i)) for i, name in enumerate(REASONS) if i > 0},
       "failed": int(res.failed[lo:mid].sum()),
+      "ls_limit": int(res.ls_limit[lo:mid].sum()),
       "wall": {"generation": rep.wall_time - previous, "rollout": wall_rollout, "es": time.perf_counter() - t0, "total": rep.wall_time},
     }
     return stats

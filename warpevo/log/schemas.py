@@ -52,6 +52,10 @@ CHANNELS: dict[str, dict] = {
       "length_mean": _NUMBER,
       "reasons": {"type": "object", "description": "training episodes by termination reason"},
       "failed": {"type": "integer", "description": "episodes with non-finite state or a buffer overflow"},
+      "ls_limit": {
+        "type": "integer",
+        "description": "episodes in which the solver's line search hit physics.ls_iterations at least once (absent in older logs)",
+      },
       "wall": {
         "type": "object",
         "description": "seconds: generation (since this replication's previous one ended), rollout (this step's batch, shared), es, total",
