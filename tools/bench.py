@@ -15,10 +15,12 @@ Prints ``case.metric value`` lines. Cases:
   fraction of it spent in physics, policy, the other kernels, launches/syncs, transfers, numpy ES, Python
   (``--streams S``: the replications split into S batches on S CUDA streams; ``--overlap on off``: with and
   without launching ahead of the host's ES steps; with it the fractions overlap and no longer add up).
+- ``steady``: the same protocol later in training: R replications resumed from the checkpoints of a run
+  (``--run``), whose episodes are as long as that run's are by then; steps per second of training.
 - ``streams``: K rollouts of nworld worlds, each on its own CUDA stream, all launched before any is waited
   for, against one alone: how far small batches overlap on one GPU (``--streams K``).
 - ``solver``: a run's trained policies (each replication's best post-evaluation policy) under several
-  ``physics.iterations`` caps: MJWarp's solver loop runs until every world has converged, so the slowest
+  ``physics.iterations`` (and ``--ls-iterations``: line-search) caps: MJWarp's solver loop runs until every world has converged, so the slowest
   world sets the iterations of all; per cap, the iterations run per substep, the launches and ms per control
   step, and the policies' returns on the same initial conditions against the first cap (does the cap keep
   the behaviours?).
@@ -282,6 +284,44 @@ def study(
     emit(case, f"fraction.{name}", sec / wall)
 
 
+def steady(run_dir: str, replications: int, device: str, generations: int) -> None:
+  """The study's protocol in steady state: R replications, each restored from the last checkpoint of one of
+  the run's replications (in turn: replication k from the run's k mod n; one restored twice draws its own
+  noise from a fresh RNG), their budgets lifted, trained for at least `generations` generations each after
+  the first (which compiles). A checkpoint late in a run carries its long episodes, which early
+  generations (the ``study`` case) do not have."""
+  from warpevo import checkpoint
+
+  records = [rec for _, rec in sorted(resume.load(run_dir, who="--run").items())]
+  cfg = from_dict(records[0].run["config"])
+  cfg.replications, cfg.budget_steps, cfg.max_generations, cfg.device = replications, 10**12, None, device
+  case = f"steady.{cfg.env.name}.R{replications}"
+  tr = Runner(cfg, device)
+  for k, rep in enumerate(tr.reps):
+    checkpoint.restore(rep, records[k % len(records)].checkpoints[-1])
+    rep.training = True
+    if k >= len(records):
+      rep.rng = np.random.default_rng(rep.seed)
+  emit(case, "restored_from_generation", float(np.mean([r.generation for r in tr.reps])))
+  t0 = time.perf_counter()
+  first = [r.generation for r in tr.reps]
+  while min(r.generation - g for r, g in zip(tr.reps, first, strict=True)) < 1:
+    tr.step()
+  emit(case, "compile_s", time.perf_counter() - t0)
+  t0 = time.perf_counter()
+  steps0, gens0 = sum(r.steps for r in tr.reps), sum(r.generation for r in tr.reps)
+  target = [r.generation + generations for r in tr.reps]
+  while any(r.generation < g for r, g in zip(tr.reps, target, strict=True)):
+    tr.step()
+  wall = time.perf_counter() - t0
+  gens = (sum(r.generation for r in tr.reps) - gens0) / replications
+  steps = sum(r.steps for r in tr.reps) - steps0
+  emit(case, "worlds", tr.nworld)
+  emit(case, "s_per_generation", wall / gens)
+  emit(case, "steps_per_generation_per_replication", steps / gens / replications)
+  emit(case, "steps_per_s", steps / wall)
+
+
 def streams_overlap(env_name: str, nworld: int, k: int, device: str, chunks: int = 20, repeats: int = 3) -> None:
   """ms per control step of one rollout alone and of k rollouts on k streams side by side (termination
   off: every world live), and the throughput gain k · alone / together."""
@@ -337,32 +377,52 @@ class SolverCounting(Rollout):
       self.loops.append(int(self._read(self.d.solver_niter)[0].max()))
 
 
-def solver(run_dir: str, iterations: list[int], episodes: int, device: str, seed: int = 0) -> None:
+@dataclasses.dataclass
+class PolicyEpisodes:
+  """`episodes` episodes per behaviour of each of P policies, as one batch: world i runs policy[i] under
+  behaviour[i] from initial conditions drawn from a fixed seed, so two evaluations of the same batch (other
+  physics settings, other package versions) are paired episode by episode."""
+
+  policy: np.ndarray  # (P·2·episodes,) index into the policies
+  behaviour: np.ndarray  # (P·2·episodes,) 0 or 1
+  args: tuple  # Rollout.upload's positional arguments
+  npolicy: int
+
+  @staticmethod
+  def build(best: list[tuple[np.ndarray, np.ndarray, np.ndarray]], episodes: int, seed: int = 0) -> PolicyEpisodes:
+    P, E = len(best), 2 * episodes
+    n = P * E
+    policy = np.repeat(np.arange(P), E)
+    behaviour = np.tile(np.repeat([0, 1], episodes), P)
+    rng = np.random.default_rng(seed)
+    reset_seed, noise_seed = rng.integers(2**31 - 1, size=n), rng.integers(2**31 - 1, size=n)
+    theta, mean, std = (np.stack(x) for x in zip(*best, strict=True))
+    return PolicyEpisodes(policy, behaviour, (theta[policy], behaviour, reset_seed, noise_seed, policy, mean, std), P)
+
+
+def solver(run_dir: str, iterations: list[int], episodes: int, device: str, seed: int = 0, ls_iterations: list[int] | None = None) -> None:
   """Each policy of the run, `episodes` episodes per behaviour on initial conditions drawn from `seed`,
-  under each cap in `iterations` (the first is the baseline the others' returns are compared with)."""
+  under each (``physics.iterations``, ``physics.ls_iterations``) cap pair of `iterations` × `ls_iterations`
+  (the run's own line-search cap when None); the first pair is the baseline the others' returns are
+  compared with. ``ls_limit_fraction``: the episodes in which the line search hit its cap at least once."""
   cfg, net, best = best_policies(run_dir)
   env = get_env(cfg.env.name)
-  P, E = len(best), 2 * episodes
-  n = P * E
-  policy = np.repeat(np.arange(P), E)
-  behaviour = np.tile(np.repeat([0, 1], episodes), P)
-  rng = np.random.default_rng(seed)
-  reset_seed, noise_seed = rng.integers(2**31 - 1, size=n), rng.integers(2**31 - 1, size=n)
-  theta, mean, std = (np.stack(x) for x in zip(*best))
-  args = (theta[policy], behaviour, reset_seed, noise_seed, policy, mean, std)
+  batch = PolicyEpisodes.build(best, episodes, seed)
+  policy, behaviour, n = batch.policy, batch.behaviour, len(batch.policy)
   baseline = None
-  for cap in iterations:
-    case = f"solver.{cfg.env.name}.it{cap}"
-    r = SolverCounting(env, cfg.env, dataclasses.replace(cfg.physics, iterations=cap), net, n, device, cfg.rollout, ngroup=P)
+  for cap, ls_cap in itertools.product(iterations, ls_iterations or [cfg.physics.ls_iterations]):
+    case = f"solver.{cfg.env.name}.it{cap}" + ("" if ls_cap == cfg.physics.ls_iterations else f".ls{ls_cap}")
+    physics_cfg = dataclasses.replace(cfg.physics, iterations=cap, ls_iterations=ls_cap)
+    r = SolverCounting(env, cfg.env, physics_cfg, net, n, device, cfg.rollout, ngroup=batch.npolicy)
     r.loops, r.use_graph = [], False  # one eager pass counts the launches and the solver loop's iterations
     with counted_launches() as launches:
-      r.evaluate(*args, action_noise=cfg.network.action_noise)
+      r.evaluate(*batch.args, action_noise=cfg.network.action_noise)
     loops, control_steps = r.loops, r.timing.control_steps
     r.loops, r.use_graph = None, cfg.rollout.graph
-    r.evaluate(*args, action_noise=cfg.network.action_noise)  # captures
+    r.evaluate(*batch.args, action_noise=cfg.network.action_noise)  # captures
     r.timing = Timing()
     t0 = time.perf_counter()
-    res = r.evaluate(*args, action_noise=cfg.network.action_noise)
+    res = r.evaluate(*batch.args, action_noise=cfg.network.action_noise)
     sec = time.perf_counter() - t0
     emit(case, "solver_loop_iterations_per_substep", float(np.mean(loops)))
     emit(case, "launches_per_control_step", launches[0] / control_steps)
@@ -370,13 +430,14 @@ def solver(run_dir: str, iterations: list[int], episodes: int, device: str, seed
     for b in range(2):
       emit(case, f"return_behaviour{b + 1}", float(res.returns[behaviour == b].mean()))
     emit(case, "failed_episodes", int(res.failed.sum()))
+    emit(case, "ls_limit_fraction", float(res.ls_limit.mean()))
     if baseline is None:
       baseline = res.returns
       continue
     # Paired over the same initial conditions; a chaotic system makes single episodes diverge, so the
     # question is whether the returns shift on the whole and per policy and behaviour.
     diff = res.returns - baseline
-    cells = [diff[(policy == p) & (behaviour == b)].mean() for p in range(P) for b in range(2)]
+    cells = [diff[(policy == p) & (behaviour == b)].mean() for p in range(batch.npolicy) for b in range(2)]
     emit(case, "mean_return_diff", float(diff.mean()))
     emit(case, "max_abs_cell_diff", float(np.max(np.abs(cells))))
     emit(case, "wilcoxon_p", float(stats.wilcoxon(res.returns, baseline).pvalue) if np.any(diff != 0) else 1.0)
@@ -597,7 +658,14 @@ def option_error(a: argparse.Namespace) -> str | None:
   what an earlier one measured): counts below 1, a negative --seconds, a seed that --seed and --batch would
   train twice (its curve overwritten), or a setting the study and ttf cases would train that
   warpevo.config.validate refuses (its ranges, the training CLI's)."""
-  counts = {"--nworld": a.nworld, "--generations": [a.generations], "--iterations": a.iterations, "--episodes": [a.episodes], "--batch": [a.batch]}
+  counts = {
+    "--nworld": a.nworld,
+    "--generations": [a.generations],
+    "--iterations": a.iterations,
+    "--ls-iterations": a.ls_iterations or [],
+    "--episodes": [a.episodes],
+    "--batch": [a.batch],
+  }
   counts |= {"--at": a.at, "--steps": [a.steps], "--repeats": [a.repeats]}
   for option, values in counts.items():
     for v in values:
@@ -621,7 +689,7 @@ def option_error(a: argparse.Namespace) -> str | None:
 
 def main() -> None:
   p = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-  p.add_argument("--case", choices=("throughput", "study", "streams", "solver", "ttf"), nargs="+", default=["throughput"])
+  p.add_argument("--case", choices=("throughput", "study", "steady", "streams", "solver", "ttf"), nargs="+", default=["throughput"])
   p.add_argument("--env", nargs="+", default=["hopper", "ant"], choices=("hopper", "ant"))
   p.add_argument("--nworld", nargs="+", type=int, default=[1024, 8192, 32768, 65536])
   p.add_argument("--replications", nargs="+", type=int, default=[1, 11, 22, 64])
@@ -629,8 +697,9 @@ def main() -> None:
   p.add_argument("--pairs", nargs="+", type=int, default=[20], help="antithetic pairs per replication (study, ttf)")
   p.add_argument("--check-every", nargs="+", type=int, default=[RolloutConfig.check_every], help="rollout.check_every (study case)")
   p.add_argument("--streams", nargs="+", type=int, default=[RolloutConfig.streams], help="rollout.streams (study case); K (streams case)")
-  p.add_argument("--run", help="run dir whose trained policies the solver case evaluates")
+  p.add_argument("--run", help="run dir whose trained policies the solver case evaluates, or whose checkpoints the steady case resumes")
   p.add_argument("--iterations", nargs="+", type=int, default=[10, 4, 3, 2], help="physics.iterations caps (solver case; the first is the baseline)")
+  p.add_argument("--ls-iterations", nargs="+", type=int, help="physics.ls_iterations caps (solver case; default: the run's own)")
   p.add_argument("--episodes", type=int, default=20, help="episodes per behaviour per policy (solver case)")
   p.add_argument("--overlap", nargs="+", choices=("auto", "on", "off"), default=["auto"], help="rollout.overlap (study case; auto: on for CUDA)")
   p.add_argument("--lr", nargs="+", type=float, default=[0.01], help="Adam stepsizes (ttf case)")
@@ -689,6 +758,11 @@ def main() -> None:
           for streams in a.streams:
             for overlap in a.overlap:
               study(R, device, a.generations, a.env[0], pairs, a.steps, a.repeats, k, streams, {"auto": None, "on": True, "off": False}[overlap])
+  if "steady" in a.case:
+    if a.run is None:
+      p.error("--case steady needs --run RUN_DIR (a run with checkpoints)")
+    for R in a.replications:
+      steady(a.run, R, device, a.generations)
   if "streams" in a.case:
     for env in a.env:
       for n in a.nworld:
@@ -697,7 +771,7 @@ def main() -> None:
   if "solver" in a.case:
     if a.run is None:
       p.error("--case solver needs --run RUN_DIR (a run with post-evaluated policies)")
-    solver(a.run, a.iterations, a.episodes, device)
+    solver(a.run, a.iterations, a.episodes, device, ls_iterations=a.ls_iterations)
   if "ttf" in a.case:
     curves: dict = {}
     settings = itertools.product(a.strategy, a.network, a.rank_within, a.pairs, a.lr, a.lr_decay, a.sigma, a.seed)
