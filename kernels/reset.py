@@ -9,6 +9,7 @@ touch (not reset, or parked).
 
 import warp as wp
 
+from .descriptors import start_descriptors
 from .reward import track_state
 from .torso import torso_pos
 
@@ -41,6 +42,7 @@ def reset_worlds(
   reason_out: wp.array(dtype=int),
   episode_overflow_out: wp.array(dtype=int),
   feet_contact_out: wp.array2d(dtype=float),
+  descriptor_out: wp.array2d(dtype=float),
   obs_sum_out: wp.array2d(dtype=wp.float64),
   obs_sumsq_out: wp.array2d(dtype=wp.float64),
   obs_count_out: wp.array(dtype=int),
@@ -77,4 +79,6 @@ def reset_worlds(
     qpos_out[w, i] = qpos0[i]
   for j in range(joint_qposadr.shape[0]):
     qpos_out[w, joint_qposadr[j]] = qpos0[joint_qposadr[j]] + wp.randf(rng, -reset_noise, reset_noise)
-  track_out[w] = track_state(torso_pos(root_kind, root_offset, qpos_out, w), z_initial, target)
+  pos = torso_pos(root_kind, root_offset, qpos_out, w)
+  track_out[w] = track_state(pos, z_initial, target)
+  start_descriptors(pos, w, descriptor_out)

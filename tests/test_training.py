@@ -276,3 +276,24 @@ def test_contact_overflow_fails_episodes_without_stopping_the_run(monkeypatch):
   for s in seen:  # an episode can still end otherwise (a fall) before the shared pool overflows
     assert s["reasons"]["overflow"] >= t.reps[0].ntrain // 2 and s["failed"] == s["reasons"]["overflow"] + s["reasons"]["nonfinite"]
   assert t.reps[0].generation == 3 and t.reps[0].post_evaluations == 3
+
+
+def test_line_search_limit_is_counted_not_printed(capfd):
+  """A line search of one iteration rarely converges: MJWarp flags those worlds, each generation counts the
+  episodes that hit the limit (and the progress line shows them), and nothing is printed per step (MJWarp
+  would print a warning from inside its kernels unless told not to)."""
+  import ctypes
+
+  from warpevo import train
+
+  cfg = small()
+  cfg.physics.ls_iterations = 1
+  t = Trainer(cfg, "cpu")
+  seen = []
+  while t.running:
+    seen += [s for _, s in t.step()]
+  ctypes.CDLL(None).fflush(None)  # the kernels' printf goes through C's stdout buffer
+  printed = capfd.readouterr()
+  assert "linesearch" not in printed.out + printed.err
+  assert all(0 < s["ls_limit"] <= t.reps[0].ntrain for s in seen)
+  assert f"line-search limit in {seen[-1]['ls_limit']} episodes" in train._progress([(t.reps[0], seen[-1])], cfg, 0.0, seen[-1]["generation"])

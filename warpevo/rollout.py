@@ -1,7 +1,7 @@
 """Batched episodes: nworld policies, each in its own MJWarp world, evaluated for up to max_steps.
 
 One control step is ``accumulate_obs → policy (4 launches) → substeps × mjw.step → observe → reward →
-terminate → feet_contact``: Warp launches only, no host sync. ``check_every`` control steps are captured
+describe → terminate → feet_contact``: Warp launches only, no host sync. ``check_every`` control steps are captured
 once as a graph and replayed — a CUDA graph on the GPU, Warp's recorded launch list on the CPU (which
 skips Python's per-launch cost: ~16× faster at 45 Hopper worlds, same results bit for bit); between
 replays the host reads which worlds are done. ``evaluate`` runs one batch until all are; the trainer
@@ -24,7 +24,7 @@ import mujoco_warp as mjw
 import numpy as np
 import warp as wp
 
-from warpevo.kernels import contacts, obs_stats, observation, policy, reset, reward, termination
+from warpevo.kernels import contacts, descriptors, obs_stats, observation, policy, reset, reward, termination
 
 from . import physics
 from .config import EnvConfig, NetworkConfig, PhysicsConfig, RolloutConfig
@@ -50,6 +50,7 @@ class RolloutResult:
   term_sums: np.ndarray  # (nworld, nterm) episode sums of every reward term, unweighted
   overflow: np.ndarray  # int; MJWarp overflow bits of the episode's live steps (masked by OVERFLOW_MASK)
   ls_limit: np.ndarray  # bool; the line search hit physics.ls_iterations at least once in the episode
+  descriptors: np.ndarray  # (nworld, NDESC) float64; kernels/descriptors.py's per-episode sums (warpevo.descriptors reads them)
   obs_sum: np.ndarray  # (nworld, nobs) float64; sums of the raw observations acted on (collecting worlds)
   obs_sumsq: np.ndarray  # (nworld, nobs) float64
   obs_count: np.ndarray  # int; observations summed
@@ -193,6 +194,7 @@ class Rollout:
       self.collect = wp.zeros(n, dtype=i32)
       self.active = wp.zeros(n, dtype=i32)
       self.feet = wp.zeros((n, max(L.nfeet, 1)), dtype=f32)
+      self.descriptors = wp.zeros((n, descriptors.NDESC), dtype=f32)
       self.track = wp.zeros(n, dtype=wp.vec4)
       self.returns = wp.zeros(n, dtype=f32)
       self.term_sums = wp.zeros((n, len(env.terms)), dtype=f32)
@@ -276,6 +278,7 @@ class Rollout:
         self.reasons,
         self.episode_overflow,
         self.feet,
+        self.descriptors,
         self.obs_sum,
         self.obs_sumsq,
         self.obs_count,
@@ -348,6 +351,9 @@ class Rollout:
       ],
     )
 
+  def _describe(self) -> None:
+    self._launch(descriptors.describe, self.nworld, [self.env.root_kind, self.root_offset, self.d.qpos, self.feet, self.done, self.descriptors])
+
   def _terminate(self) -> None:
     env = self.env
     self._launch(
@@ -389,6 +395,7 @@ class Rollout:
       "physics": self._physics,
       "observe": self._observe,
       "reward": self._reward,
+      "describe": self._describe,
       "terminate": self._terminate,
       "feet_contact": self._feet_contact,
     }
@@ -405,6 +412,7 @@ class Rollout:
     self._physics()
     self._observe()
     self._reward()
+    self._describe()
     if trajectory is not None:  # the state the reward saw, before a finished world is parked
       trajectory.qpos.append(self.d.qpos.numpy().copy())
     self._terminate()
@@ -472,8 +480,8 @@ class Rollout:
   def results(self) -> RolloutResult:
     """The current per-world outcomes (a finished world's are final)."""
     t0 = time.perf_counter()
-    returns, lengths, reasons, term_sums, overflow, obs_sum, obs_sumsq, obs_count = self._read(
-      self.returns, self.lengths, self.reasons, self.term_sums, self.episode_overflow, self.obs_sum, self.obs_sumsq, self.obs_count
+    returns, lengths, reasons, term_sums, overflow, obs_sum, obs_sumsq, obs_count, desc = self._read(
+      self.returns, self.lengths, self.reasons, self.term_sums, self.episode_overflow, self.obs_sum, self.obs_sumsq, self.obs_count, self.descriptors
     )
     result = RolloutResult(
       returns=returns.astype(np.float64),
@@ -482,6 +490,7 @@ class Rollout:
       term_sums=term_sums.astype(np.float64),
       overflow=overflow & OVERFLOW_MASK,
       ls_limit=(overflow & LS_LIMIT) != 0,
+      descriptors=desc.astype(np.float64),
       obs_sum=obs_sum,
       obs_sumsq=obs_sumsq,
       obs_count=obs_count,
