@@ -127,7 +127,7 @@ def test_progress_eta_counts_only_this_process_pace():
   from warpevo.config import Config
 
   cfg = Config(budget_steps=1000)
-  stats = {"steps": 600, "best_post_fitness": 1.0, "best_fitness": 2.0, "generation": 7, "failed": 0, "reasons": {}, "wall": {"generation": 0.5}}
+  stats = {"steps": 600, "best_post_fitness": 1.0, "best_fitness": 2.0, "generation": 7, "failed": 0, "ls_limit": 0, "reasons": {}, "wall": {"generation": 0.5}}
   line = train._progress([(None, stats)], cfg, time.perf_counter() - 10.0, 7, frac0=[0.5])
   eta = float(line.rsplit("ETA", 1)[1].split()[0])
   assert 39 <= eta <= 41, line  # 10 s for 10% of the budget, 40% left
@@ -144,7 +144,7 @@ def test_progress_eta_is_the_slowest_replications():
   from warpevo.config import Config
 
   cfg = Config(budget_steps=1000)
-  common = {"best_post_fitness": 1.0, "best_fitness": 2.0, "generation": 7, "failed": 0, "reasons": {}, "wall": {"generation": 0.5}}
+  common = {"best_post_fitness": 1.0, "best_fitness": 2.0, "generation": 7, "failed": 0, "ls_limit": 0, "reasons": {}, "wall": {"generation": 0.5}}
   gen_stats = [(None, common | {"steps": 600}), (None, common | {"steps": 900})]
   line = train._progress(gen_stats, cfg, time.perf_counter() - 10.0, 7, frac0=[0.5, 0.5])
   assert 39 <= float(line.rsplit("ETA", 1)[1].split()[0]) <= 41, line

@@ -1,7 +1,9 @@
 """``warpevo-replay RUN.mcap``: re-simulates a run's best policy (best post-evaluation) for each behaviour.
 
 Prints the returns of the post-evaluation episodes (on the CPU, a CPU run's are reproduced exactly), the
-behaviour-differentiation matrix and the modularity analysis (see warpevo.analysis), and writes into
+behaviour-differentiation matrix, the modularity analysis (see warpevo.analysis) and, per commanded
+behaviour, what the robot did: the episodes of each behaviour class and the mean descriptors (see
+warpevo.descriptors), and writes into
 ``--out`` (default: beside the log, ``replay_seed_<seed>/``): ``behaviour_<b>.gif`` and
 ``behaviour_<b>.png`` (a filmstrip) per behaviour, ``modularity.png`` (heat-map) and ``replay.json``.
 Rendering is headless with MuJoCo's EGL backend (``MUJOCO_GL=egl``: Mesa's software EGL on a CPU machine,
@@ -83,7 +85,7 @@ def heatmap(usage: dict, path: Path) -> None:
 
 
 def replay(path: str, out: str | None, device: str, episodes: int, draw: bool) -> dict:
-  from warpevo import analysis
+  from warpevo import analysis, descriptors
   from warpevo.config import from_dict
   from warpevo.envs import BEHAVIOURS, get_env
   from warpevo.rollout import Rollout, Trajectory, policy_network
@@ -120,8 +122,10 @@ def replay(path: str, out: str | None, device: str, episodes: int, draw: bool) -
   m = analysis.behaviour_matrix(res.term_sums, behaviour, r.weights)
   obs = [np.concatenate([traj.world(w)["obs"] for w in range(n) if behaviour[w] == b]) for b in range(BEHAVIOURS)]
   usage = analysis.unit_usage(net, theta, mean, std, obs)
+  described = descriptors.describe(res.descriptors, res.lengths, res.reasons)
   result = {
     "run": path,
+    "behaviours": descriptors.summary(env.name, behaviour, described),
     "post_evaluation_returns": res.returns[:post].tolist(),
     "post_evaluation_fitness": float(res.returns[:post].mean()),
     "logged_best_post_fitness": logged,
@@ -170,6 +174,13 @@ def main(argv: list[str] | None = None) -> int:
     f"differentiation {res['differentiation']:.2f}; unit separation {res['separation_activation']:.3f}"
     + (f", gate separation {res['separation_gate']:.3f}" if res["separation_gate"] is not None else "")
   )
+  for b, s in enumerate(res["behaviours"]):
+    d = s["means"]
+    classes = ", ".join(f"{c} {k}" for c, k in s["classes"].items() if k)
+    print(
+      f"behaviour {b + 1} ({sum(s['classes'].values())} episodes): {classes}; displacement ({d['dx']:+.2f}, {d['dy']:+.2f}) m, heading {d['heading']:+.0f}°,"
+      f" path {d['path']:.2f} m, height mean {d['height_mean']:+.3f} / max {d['height_max']:.3f} m, hops {d['hops']:.1f}, tilt {d['tilt_mean']:.1f}°"
+    )
   print(f"written: {res['out']}")
   return 0
 

@@ -131,6 +131,8 @@ def _log_episode(log: RunLog, trainer, ep: dict, start_ns: int) -> None:
       "behaviour": ep["behaviour"] + 1,
       "return": ep["return"],
       "length": ep["length"],
+      "class": ep["class"],
+      "descriptors": ep["descriptors"],
       "dt": L.dt,
       "torso": encode(torso),
       "joints": encode(ep["qpos"][:, L.joint_qposadr]),

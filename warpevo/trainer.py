@@ -29,6 +29,7 @@ import time
 
 import numpy as np
 
+from . import descriptors
 from .config import Config, done_fraction
 from .envs import BEHAVIOURS, get_env
 from .es import openai, shaping
@@ -271,8 +272,10 @@ class Trainer:
     lo, mid, hi = dataclasses.astuple(self.slots[rep.index])
     returns = np.where(res.failed, np.nan, res.returns)
     rep.steps += int(res.lengths[lo:hi].sum())
-    post_fitness = None
+    post_fitness, post_behaviours = None, None
     if b.post is not None:
+      described = descriptors.describe(res.descriptors[mid:hi], res.lengths[mid:hi], res.reasons[mid:hi])
+      post_behaviours = descriptors.summary(self.env.name, rep.strategy.post_behaviours(), described)
       post_fitness = float(returns[mid:hi].mean())
       rep.best_post.offer(post_fitness, b.post.theta, b.norm_mean, b.norm_std, b.post.generation)
       rep.pending = None
@@ -311,6 +314,7 @@ class Trainer:
       "fitness_mean": float(np.nanmean(cand)) if np.isfinite(cand).any() else None,
       "fitness_centroid": float(centroid_f),
       "post_fitness": post_fitness,
+      "post_behaviours": post_behaviours,
       "best_fitness": rep.best.fitness,
       "best_post_fitness": rep.best_post.fitness,
       "returns_by_behaviour": [
@@ -419,8 +423,12 @@ class Trainer:
     traj = Trajectory()
     res = self._evaluate(x, traj)
     out: dict[int, list[dict]] = {}
+    described = descriptors.describe(res.descriptors, res.lengths, res.reasons)
+    classes = descriptors.classify(self.env.name, x["behaviour"], described)
     for (k, b), w in worlds.items():
-      out.setdefault(self.reps[k].seed, []).append({"behaviour": b, "return": float(res.returns[w]), "length": int(res.lengths[w])} | traj.world(w))
+      ep = {"behaviour": b, "return": float(res.returns[w]), "length": int(res.lengths[w]), "class": str(classes[w])}
+      ep["descriptors"] = {name: float(described[name][w]) for name in descriptors.NAMES if name not in ("length", "reason")}
+      out.setdefault(self.reps[k].seed, []).append(ep | traj.world(w))
     return out
 
   def drain(self, reps: list[Replication] | None = None) -> None:

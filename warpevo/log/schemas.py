@@ -8,7 +8,7 @@ from __future__ import annotations
 
 import json
 
-SCHEMA_VERSION = 1
+SCHEMA_VERSION = 2
 
 _ARRAY = {
   "type": "object",
@@ -45,6 +45,10 @@ CHANNELS: dict[str, dict] = {
       "fitness_mean": _NUMBER,
       "fitness_centroid": _NUMBER,
       "post_fitness": {"type": ["number", "null"], "description": "post-evaluation fitness measured in this batch (of the previous generation's choice)"},
+      "post_behaviours": {
+        "type": ["array", "null"],
+        "description": "per commanded behaviour, what the post-evaluation episodes did: means (descriptor means, warpevo.descriptors.NAMES) and classes (episodes per behaviour class); v2",
+      },
       "best_fitness": _NUMBER,
       "best_post_fitness": _NUMBER,
       "returns_by_behaviour": {"type": "array", "items": _NUMBER, "description": "mean training return per behaviour"},
@@ -90,6 +94,8 @@ CHANNELS: dict[str, dict] = {
       "behaviour": {"type": "integer", "description": "commanded behaviour, 1 or 2"},
       "return": _NUMBER,
       "length": {"type": "integer"},
+      "class": {"type": "string", "description": "behaviour class (warpevo.descriptors.CLASSES); v2"},
+      "descriptors": {"type": "object", "description": "the episode's behaviour descriptors (warpevo.descriptors.NAMES); v2"},
       "dt": {"type": "number", "description": "seconds per control step"},
       "torso": _ARRAY | {"description": "(length, 6): x, y, z (m), roll, pitch, yaw (rad)"},
       "joints": _ARRAY | {"description": "(length, njoint): actuated joint angles (rad), in action order"},
