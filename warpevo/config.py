@@ -37,8 +37,11 @@ class PhysicsConfig:
   (~2e-7), so a replay in MuJoCo C reproduces a run; pyramidal cones differ in their tangent frames."""
   iterations: int = 10
   """Constraint solver iterations per substep."""
-  ls_iterations: int = 20
-  """Line-search iterations per solver iteration."""
+  ls_iterations: int = 40
+  """Line-search iterations per solver iteration. At 20 (the study's runs) the line search of MuJoCo-Warp 4.0
+  and 4.2 alike runs out before converging in about half of the trained Hoppers' episodes; at 40 in none, at
+  the same solver iterations and returns and about the same cost (BENCHMARKS.md, "The line search"). An
+  episode that still hits the cap is counted (``ls_limit`` in the log and the progress line), not failed."""
   timestep: float = 0.004125
   """Physics substep in seconds (pybullet's)."""
   substeps: int = 4
