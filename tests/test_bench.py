@@ -46,22 +46,23 @@ def test_throughput_case_reports_every_metric(capsys):
 
 
 def test_solver_case_caps_the_solver_loop_and_compares_returns(tmp_path, capsys):
-  """A tiny trained run under solver caps 10 and 1 and line-search caps 20 (the run's) and 1: the cap bounds
+  """A tiny trained run under solver caps 10 and 1, then line-search caps 40 (the run's) and 1: the cap bounds
   the iterations run per substep; a single line-search iteration rarely converges, so more episodes hit
-  that limit; the baseline reports no comparison, the others a paired comparison of the same episodes."""
+  that limit; each baseline reports no comparison, the others a paired comparison of the same episodes."""
   from warpevo.config import Config, EnvConfig, StrategyConfig
   from warpevo.train import run
 
   cfg = Config(env=EnvConfig(name="hopper", max_steps=25), strategy=StrategyConfig(name="paired"), replications=2, max_generations=2, device="cpu", quiet=True)
   cfg.es.pairs = 2
   run(cfg, str(tmp_path))
-  bench.solver(str(tmp_path), [10, 1], episodes=2, device="cpu", ls_iterations=[20, 1])
-  out = bench_metrics(capsys, "solver.")
-  m = {k: float(v) for k, v in out.items()}
+  bench.solver(str(tmp_path), [10, 1], episodes=2, device="cpu")
+  m = {k: float(v) for k, v in bench_metrics(capsys, "solver.").items()}
   assert m["solver.hopper.it1.solver_loop_iterations_per_substep"] <= 1 < m["solver.hopper.it10.solver_loop_iterations_per_substep"]
+  bench.solver(str(tmp_path), [10], episodes=2, device="cpu", ls_iterations=[40, 1])
+  m |= {k: float(v) for k, v in bench_metrics(capsys, "solver.").items()}
   assert m["solver.hopper.it10.ls_limit_fraction"] < m["solver.hopper.it10.ls1.ls_limit_fraction"] <= 1
   assert "solver.hopper.it10.wilcoxon_p" not in m
-  for case in ("it10", "it10.ls1", "it1", "it1.ls1"):
+  for case in ("it10", "it1", "it10.ls1"):
     assert np.isfinite(m[f"solver.hopper.{case}.return_behaviour1"]) and m[f"solver.hopper.{case}.failed_episodes"] == 0
     assert case == "it10" or 0 <= m[f"solver.hopper.{case}.wilcoxon_p"] <= 1
     assert m[f"solver.hopper.{case}.launches_per_control_step"] > 0

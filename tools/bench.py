@@ -76,9 +76,8 @@ from warpevo.config import (
 from warpevo.device import resolve
 from warpevo.envs import get_env
 from warpevo.kernels.noop import noop
-from warpevo.network import NetworkSpec
+from warpevo.policies import PolicyEpisodes, best_policies
 from warpevo.rollout import Rollout, Timing, policy_network
-from warpevo.tools import replay
 from warpevo.trainer import Runner, Trainer
 
 
@@ -293,7 +292,7 @@ def steady(run_dir: str, replications: int, device: str, generations: int) -> No
   from warpevo import checkpoint
 
   records = [rec for _, rec in sorted(resume.load(run_dir, who="--run").items())]
-  cfg = from_dict(records[0].run["config"])
+  cfg = from_dict(records[0].config)
   cfg.replications, cfg.budget_steps, cfg.max_generations, cfg.device = replications, 10**12, None, device
   case = f"steady.{cfg.env.name}.R{replications}"
   tr = Runner(cfg, device)
@@ -349,19 +348,6 @@ def streams_overlap(env_name: str, nworld: int, k: int, device: str, chunks: int
   emit(case, "throughput_gain", k * alone / together)
 
 
-def best_policies(run_dir: str) -> tuple[Config, NetworkSpec, list[tuple[np.ndarray, np.ndarray, np.ndarray]]]:
-  """A run's config, network and each replication's best post-evaluation policy as (θ, normaliser mean,
-  normaliser std), as replay reads it; replications without one are left out."""
-  records = resume.load(run_dir)
-  cfg = from_dict(next(iter(records.values())).config)
-  env = get_env(cfg.env.name)
-  net = policy_network(env, cfg.physics, cfg.network)
-  best = [policy[:3] for _, rec in sorted(records.items()) if (policy := replay.best_policy(rec)) is not None]
-  if not best:
-    raise ValueError(f"{run_dir}: no replication has a post-evaluated policy yet")
-  return cfg, net, best
-
-
 class SolverCounting(Rollout):
   """A rollout that, while ``loops`` is a list (and launching eagerly), appends after every substep the most
   solver iterations any world took: MJWarp's solver loop runs until the last world converges or the cap."""
@@ -375,29 +361,6 @@ class SolverCounting(Rollout):
     for _ in range(self.substeps):
       mjw.step(self.m, self.d)
       self.loops.append(int(self._read(self.d.solver_niter)[0].max()))
-
-
-@dataclasses.dataclass
-class PolicyEpisodes:
-  """`episodes` episodes per behaviour of each of P policies, as one batch: world i runs policy[i] under
-  behaviour[i] from initial conditions drawn from a fixed seed, so two evaluations of the same batch (other
-  physics settings, other package versions) are paired episode by episode."""
-
-  policy: np.ndarray  # (P·2·episodes,) index into the policies
-  behaviour: np.ndarray  # (P·2·episodes,) 0 or 1
-  args: tuple  # Rollout.upload's positional arguments
-  npolicy: int
-
-  @staticmethod
-  def build(best: list[tuple[np.ndarray, np.ndarray, np.ndarray]], episodes: int, seed: int = 0) -> PolicyEpisodes:
-    P, E = len(best), 2 * episodes
-    n = P * E
-    policy = np.repeat(np.arange(P), E)
-    behaviour = np.tile(np.repeat([0, 1], episodes), P)
-    rng = np.random.default_rng(seed)
-    reset_seed, noise_seed = rng.integers(2**31 - 1, size=n), rng.integers(2**31 - 1, size=n)
-    theta, mean, std = (np.stack(x) for x in zip(*best, strict=True))
-    return PolicyEpisodes(policy, behaviour, (theta[policy], behaviour, reset_seed, noise_seed, policy, mean, std), P)
 
 
 def solver(run_dir: str, iterations: list[int], episodes: int, device: str, seed: int = 0, ls_iterations: list[int] | None = None) -> None:

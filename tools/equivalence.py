@@ -1,8 +1,7 @@
 """Do trained policies behave the same under other package versions? Every run's best policies replayed from
 the same initial states, then compared pairwise.
 
-``replay`` evaluates each run's best post-evaluation policy per replication (``tools/bench.py``'s
-``best_policies``) for ``--episodes`` episodes per behaviour, on initial conditions and action noise drawn
+``replay`` evaluates each run's best post-evaluation policy per replication (``warpevo.policies``) for ``--episodes`` episodes per behaviour, on initial conditions and action noise drawn
 from ``--seed``, and writes every episode's return, length, end reason and line-search-limit flag, with the
 versions and the device, to a JSON file. Run it once per set of versions (each in its own environment).
 ``compare`` pairs two such files episode by episode and prints, per run and behaviour, the mean return and
@@ -31,9 +30,8 @@ import warp as wp
 from scipy import stats
 
 from warpevo.device import resolve
-from warpevo.envs import get_env
-from warpevo.rollout import REASONS, Rollout
-from warpevo.tools.bench import PolicyEpisodes, best_policies
+from warpevo.policies import best_policies, evaluate
+from warpevo.rollout import REASONS
 
 
 def run_name(path: str) -> str:
@@ -52,11 +50,9 @@ def replay(runs: list[str], episodes: int, seed: int, device: str) -> dict:
     "runs": {},
   }
   for path in runs:
-    cfg, net, best = best_policies(path)
-    batch = PolicyEpisodes.build(best, episodes, seed)
-    r = Rollout(get_env(cfg.env.name), cfg.env, cfg.physics, net, len(batch.policy), device, cfg.rollout, ngroup=batch.npolicy)
+    cfg, _, best = best_policies(path)
     t0 = time.perf_counter()
-    res = r.evaluate(*batch.args, action_noise=cfg.network.action_noise)
+    batch, res = evaluate(cfg, best, episodes, device, seed)
     out["runs"][run_name(path)] = {
       "env": cfg.env.name,
       "policies": batch.npolicy,

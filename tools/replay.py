@@ -22,23 +22,10 @@ os.environ.setdefault("MUJOCO_GL", "egl")  # read when mujoco is first imported:
 
 import numpy as np
 
-from warpevo.log.arrays import decode
 from warpevo.log.reader import read
+from warpevo.policies import best_policy
 
 FRAMES = 8  # filmstrip frames
-
-
-def best_policy(rec) -> tuple[np.ndarray, np.ndarray, np.ndarray, float] | None:
-  """(theta, norm mean, norm std, logged fitness) of the best post-evaluation: the summary's, else (a cut
-  run) the last checkpoint's."""
-  if rec.summary and rec.summary.get("best_post_theta"):
-    s = rec.summary
-    return decode(s["best_post_theta"]), decode(s["best_post_norm_mean"]), decode(s["best_post_norm_std"]), s["best_post_fitness"]
-  for ck in reversed(rec.checkpoints):
-    b = ck["best"]["best_post"]
-    if "theta" in b:
-      return decode(b["theta"]), decode(b["norm_mean"]), decode(b["norm_std"]), b["fitness"]
-  return None
 
 
 def render(mjm, qpos: np.ndarray, path_gif: Path, path_png: Path, every: int = 4, size=(240, 320)) -> None:
