@@ -233,6 +233,28 @@ def test_report_best_replays_each_conditions_best_policy(runs, tmp_path):
     assert (tmp_path / f"best_hopper_standard_{strategy}" / "behaviour_2.png").stat().st_size > 1000
 
 
+def test_report_behaviours_classifies_every_replications_best_policy(runs, tmp_path):
+  """--behaviours: per condition and command, the replications' majority classes add up to the
+  replications, the count performing the command as named is the one a replay of each policy gives, Fisher's
+  p compares the two conditions, and the scatter and the typical replication's filmstrips are written."""
+  from warpevo import descriptors
+  from warpevo.tools import behaviours
+
+  assert report.main([str(runs), "--out", str(tmp_path), "--behaviours", "--episodes", "2"]) == 0
+  text = (tmp_path / "report.md").read_text()
+  groups = report.collect([str(runs)])
+  for key, recs in groups.items():
+    r = behaviours.replay_condition(recs, 2, "cpu")
+    for b in range(2):
+      assert sum(sum(c[b].values()) for c in r.counts) == 2 * len(recs)  # every episode in one class
+      named = descriptors.COMMANDED["hopper"][b]
+      assert f"| {report.label(key)} | {b + 1} | {named} | {r.performing(b)} of {len(recs)} |" in text
+  assert "| hopper / standard / paired | hopper / standard / per_behaviour |" in text
+  assert (tmp_path / "behaviours.png").stat().st_size > 1000
+  assert (tmp_path / "typical_hopper_standard_paired" / "behaviour_1.png").stat().st_size > 1000
+  assert report.main([str(runs), "--behaviours", "--episodes", "0"]) == 2
+
+
 def test_report_compares_the_returns_by_behaviour():
   """Hand-computed: behaviour 1 of A (10, 20, 30) beats all of B's (1, 2, 3): U 9 of 9, r +1, exact p 0.1;
   a replication with no behaviour-2 episode in the window (NaN) is left out of behaviour 2 (B: 4, 6)."""

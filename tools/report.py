@@ -11,7 +11,9 @@ post-evaluation fitness over steps, mean ± sd band per condition, up to the ste
 reached) and ``boxplot.png``. ``--best``: each condition's best replication (highest best post-evaluation
 fitness) re-simulated on the CPU by warpevo-replay into ``best_<env>_<network>_<strategy>/`` (filmstrips per
 behaviour, modularity heat-map, replay.json) and tabled: its behaviour-differentiation matrix, unit
-separation and the replayed against the logged fitness. ``--below X [X…]``: per behaviour and threshold, how many replications'
+separation and the replayed against the logged fitness. ``--behaviours``: every replication's best policy replayed and classified by what it does
+(``warpevo.tools.behaviours``: classes per condition and command, Fisher's p, ``behaviours.png``, the typical
+replication's filmstrips). ``--below X [X…]``: per behaviour and threshold, how many replications'
 returns stay below X (a local optimum such as the Hopper's fall, ~63) and Fisher's exact p between
 conditions. ``--steps N``: every replication as it stood at N steps
 (its generations after them left out, so its best post-evaluation fitness and returns are those logged by
@@ -29,7 +31,9 @@ import warnings
 from collections import defaultdict
 from pathlib import Path
 
-import numpy as np
+os.environ.setdefault("MUJOCO_GL", "egl")  # --best and --behaviours render: read when mujoco is first imported
+
+import numpy as np  # noqa: E402
 
 from warpevo.envs import BEHAVIOURS
 from warpevo.log.reader import RunRecord, read
@@ -272,6 +276,9 @@ def main(argv: list[str] | None = None) -> int:
   p.add_argument("--window", type=int, default=150, help="generations over which the returns by behaviour are taken (default 150, as warpevo-inspect)")
   p.add_argument("--best", action="store_true", help="also replay each condition's best policy (CPU; ~1 min per 500-step Hopper policy)")
   p.add_argument("--steps", type=int, help="compare the replications as they stood at this many steps (runs in progress)")
+  p.add_argument("--behaviours", action="store_true", help="also replay every replication's best policy and classify what it does (warpevo.tools.behaviours)")
+  p.add_argument("--episodes", type=int, default=8, help="episodes per command for --behaviours (default 8)")
+  p.add_argument("--device", default="cpu", help="where --behaviours replays: cpu (default) or cuda:N")
   p.add_argument(
     "--below",
     type=float,
@@ -287,8 +294,13 @@ def main(argv: list[str] | None = None) -> int:
   if a.steps is not None and a.steps < 1:
     print(f"warpevo-report: error: --steps={a.steps} must be >= 1", file=sys.stderr)
     return 2
-  if a.steps is not None and a.best:
-    print("warpevo-report: error: --best replays the latest best policies, --steps compares at an earlier point: use one of them", file=sys.stderr)
+  if a.episodes < 1:
+    print(f"warpevo-report: error: --episodes={a.episodes} must be >= 1", file=sys.stderr)
+    return 2
+  if a.steps is not None and (a.best or a.behaviours):
+    print(
+      "warpevo-report: error: --best and --behaviours replay the latest best policies, --steps compares at an earlier point: use one of them", file=sys.stderr
+    )
     return 2
   missing = [d for d in a.dirs if not os.path.exists(d)]
   if missing:
@@ -305,7 +317,17 @@ def main(argv: list[str] | None = None) -> int:
     return 2
   out = Path(a.out or (Path(a.dirs[0]) if Path(a.dirs[0]).is_dir() else Path(a.dirs[0]).parent) / "report")
   out.mkdir(parents=True, exist_ok=True)
-  text = markdown(groups, figures(groups, out), a.window, best_policies(groups, out) if a.best else None, a.steps, short, tuple(a.below))
+  figs = figures(groups, out)
+  extra = best_policies(groups, out) if a.best else []
+  if a.behaviours:
+    from warpevo.tools import behaviours
+
+    results = {key: behaviours.replay_condition(recs, a.episodes, a.device) for key, recs in groups.items()}
+    keys = list(groups)
+    pairs = [(x, y) for i, x in enumerate(keys) for y in keys[i + 1 :] if x[0] == y[0]]
+    extra += behaviours.tables(results, label, pairs) + behaviours.typical(groups, label, out, a.episodes)
+    figs.append(behaviours.scatter(results, label, out))
+  text = markdown(groups, figs, a.window, extra or None, a.steps, short, tuple(a.below))
   (out / "report.md").write_text(text)
   print(text)
   print(f"written: {out / 'report.md'}")

@@ -5,6 +5,7 @@ values, one array per name (nworld,):
 
 - ``dx``, ``dy`` (m): the torso's net displacement; ``distance`` (m) its length; ``heading`` (degrees) its
   direction, atan2(dy, dx), 0 along +x (where each robot faces at the reset), positive to the left.
+- ``yaw`` (degrees): the torso's yaw at the episode's end (where it faces; the Ant's rewards are relative to it).
 - ``path`` (m): distance travelled along the torso's (x, y) path.
 - ``height_mean``, ``height_max`` (m): the torso's height above its start (the max is ≥ 0: the start counts).
 - ``hops``: flight phases, steps on which no foot touched the floor after one on which a foot did.
@@ -28,7 +29,7 @@ import numpy as np
 from .kernels import descriptors as k
 from .rollout import REASONS
 
-NAMES = ("dx", "dy", "distance", "heading", "path", "height_mean", "height_max", "hops", "tilt_mean", "length", "reason")
+NAMES = ("dx", "dy", "distance", "heading", "yaw", "path", "height_mean", "height_max", "hops", "tilt_mean", "length", "reason")
 PLACE_RADIUS = 1.0
 """m: net displacement under which a robot counts as staying where it started (docs/behaviours.md)."""
 HEADING_TOLERANCE = 22.5
@@ -54,6 +55,7 @@ def describe(raw: np.ndarray, lengths: np.ndarray, reasons: np.ndarray) -> dict[
     "dy": dy,
     "distance": np.hypot(dx, dy),
     "heading": np.degrees(np.arctan2(dy, dx)),
+    "yaw": np.degrees(raw[:, k.YAW]),
     "path": raw[:, k.PATH],
     "height_mean": raw[:, k.HEIGHT_SUM] / steps,
     "height_max": raw[:, k.HEIGHT_MAX],
