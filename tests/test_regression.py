@@ -1,7 +1,10 @@
 """CPU results stay what they were: a short batch of episodes per env against returns recorded before the
-GPU optimisations (the one-thread-per-world policy of commit e6d85dc gives the same numbers; the README's
-quick start, 72.1317…, too). An optimisation that changes a result on the CPU fails here. The horizon is
-short (15 steps) and the tolerance 1e-4, so CPUs that round differently (FMA) still agree."""
+GPU optimisations (the one-thread-per-world policy of commit e6d85dc gives the same numbers). An
+optimisation that changes a result on the CPU fails here. The horizon is short (15 steps) and the tolerance
+1e-4, so CPUs that round differently (FMA) still agree — and so do MuJoCo-Warp 4.0.0 and 4.2.0, and 20 and
+40 line-search iterations: the numbers were recorded on the first and hold on the second. Longer episodes
+amplify the last digits (the README's quick start, 100-step episodes for 10 generations, moved from 72.1317
+on 4.0.0 to 72.9301 on 4.2.0; docs/study.md compares the study's policies under both)."""
 
 import numpy as np
 import pytest
