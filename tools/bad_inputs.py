@@ -64,8 +64,14 @@ CASES: list[tuple[str, list[str], str]] = [
   (
     "warpevo-report",
     ["{dir}/finished", "--steps", "100", "--best"],
-    "--best replays the latest best policies, --steps compares at an earlier point: use one of them",
+    "--best and --behaviours replay the latest best policies, --steps compares at an earlier point: use one of them",
   ),
+  (
+    "warpevo-report",
+    ["{dir}/finished", "--steps", "100", "--behaviours"],
+    "--best and --behaviours replay the latest best policies, --steps compares at an earlier point: use one of them",
+  ),
+  ("warpevo-report", ["{dir}/finished", "--behaviours", "--episodes", "0"], "--episodes=0 must be >= 1"),
   ("warpevo-replay", ["{dir}/missing.mcap"], "no such file: '{dir}/missing.mcap'"),
   ("warpevo-replay", ["{dir}/junk.mcap"], "'{dir}/junk.mcap' is not a warpevo run log (not an MCAP file: bad magic bytes)"),
   ("warpevo-carry", ["stub", "{dir}/nowhere", "{dir}/stub"], "stub='{dir}/nowhere': no such directory"),
