@@ -1,8 +1,8 @@
 """Do trained policies behave the same under other package versions? Every run's best policies replayed from
 the same initial states, then compared pairwise.
 
-``replay`` evaluates each run's best post-evaluation policy per replication (``warpevo.policies``) for ``--episodes`` episodes per behaviour, on initial conditions and action noise drawn
-from ``--seed``, and writes every episode's return, length, end reason and line-search-limit flag, with the
+``replay`` evaluates each run's best post-evaluation policy per replication (``warpevo.policies``) for
+``--episodes`` episodes per behaviour, on initial conditions and action noise drawn from ``--seed``, and writes every episode's return, length, end reason and line-search-limit flag, with the
 versions and the device, to a JSON file. Run it once per set of versions (each in its own environment).
 ``compare`` pairs two such files episode by episode and prints, per run and behaviour, the mean return and
 episode length under each, the episodes that fell, and the Wilcoxon signed-rank p over the policies' mean
