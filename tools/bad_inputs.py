@@ -17,6 +17,8 @@ CASES: list[tuple[str, list[str], str]] = [
   ("warpevo-train", ["es.sigma=0"], "es.sigma=0.0 must be > 0"),
   ("warpevo-train", ["es.sigma=-0.1"], "es.sigma=-0.1 must be > 0"),
   ("warpevo-train", ["es.lr=0"], "es.lr=0.0 must be > 0"),
+  ("warpevo-train", ["es.name=cma"], "unknown es.name 'cma'; valid choices: openai"),
+  ("warpevo-train", ["es.normalizer_var_floor=0"], "es.normalizer_var_floor=0.0 must be > 0"),
   ("warpevo-train", ["es.lr_decay=1.5"], "es.lr_decay=1.5 must be in (0, 1]"),
   ("warpevo-train", ["budget_steps=0"], "budget_steps=0 must be > 0"),
   ("warpevo-train", ["budget_steps=-5"], "budget_steps=-5 must be > 0"),

@@ -196,6 +196,8 @@ NETWORK_TYPES = ("standard", "gated")
 GATED_SPLITS = ("paper", "reference_code")
 STRATEGIES = ("per_behaviour", "paired")
 RANK_WITHIN = ("all", "behaviour")
+ES_ALGORITHMS = ("openai",)
+"""es.name's choices: the algorithms in warpevo/es/ the trainer can run (conf/es/ has one file each)."""
 
 
 def _check(ok: bool, message: str) -> None:
@@ -216,6 +218,7 @@ def validate(cfg: Config) -> None:
   _check(cfg.network.split in GATED_SPLITS, f"unknown network.split {cfg.network.split!r}; valid choices: {', '.join(GATED_SPLITS)}")
   _check(cfg.es.rank_within in RANK_WITHIN, f"unknown es.rank_within {cfg.es.rank_within!r}; valid choices: {', '.join(RANK_WITHIN)}")
   _check(cfg.strategy.name in STRATEGIES, f"unknown strategy {cfg.strategy.name!r}; valid choices: {', '.join(STRATEGIES)}")
+  _check(cfg.es.name in ES_ALGORITHMS, f"unknown es.name {cfg.es.name!r}; valid choices: {', '.join(ES_ALGORITHMS)}")
   positive = {
     "env.max_steps": cfg.env.max_steps,
     "physics.timestep": cfg.physics.timestep,
@@ -228,6 +231,7 @@ def validate(cfg: Config) -> None:
     "es.sigma": cfg.es.sigma,
     "es.lr": cfg.es.lr,
     "es.epsilon": cfg.es.epsilon,
+    "es.normalizer_var_floor": cfg.es.normalizer_var_floor,
     "rollout.check_every": cfg.rollout.check_every,
     "rollout.streams": cfg.rollout.streams,
     "replications": cfg.replications,
