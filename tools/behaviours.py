@@ -62,9 +62,7 @@ def replay_condition(recs: list[RunRecord], episodes: int, device: str, seed: in
       top = max(c, key=lambda k: c[k])
       majority.append(top if 2 * c[top] > m.sum() else "mixed")
       counts.append(c)
-      means.append(
-        {name: float(d[name][m].mean()) for name in ("dx", "dy", "distance", "heading", "yaw", "path", "height_mean", "height_max", "hops", "tilt_mean")}
-      )
+      means.append({name: float(d[name][m].mean()) for name in descriptors.MEASURES})
     out.majority.append(majority)
     out.counts.append(counts)
     out.means.append(means)

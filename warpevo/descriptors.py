@@ -29,7 +29,9 @@ import numpy as np
 from .kernels import descriptors as k
 from .rollout import REASONS
 
-NAMES = ("dx", "dy", "distance", "heading", "yaw", "path", "height_mean", "height_max", "hops", "tilt_mean", "length", "reason")
+MEASURES = ("dx", "dy", "distance", "heading", "yaw", "path", "height_mean", "height_max", "hops", "tilt_mean")
+"""What an episode's robot did, each a number to average over episodes."""
+NAMES = (*MEASURES, "length", "reason")
 PLACE_RADIUS = 1.0
 """m: net displacement under which a robot counts as staying where it started (docs/behaviours.md)."""
 HEADING_TOLERANCE = 22.5
@@ -90,6 +92,6 @@ def summary(env: str, behaviour: np.ndarray, d: dict[str, np.ndarray]) -> list[d
   out = []
   for b in range(2):
     m = np.asarray(behaviour) == b
-    means = {name: float(np.mean(d[name][m])) if m.any() else None for name in NAMES if name not in ("length", "reason")}
+    means = {name: float(np.mean(d[name][m])) if m.any() else None for name in MEASURES}
     out.append({"means": means, "classes": {c: int(np.sum(classes[m] == c)) for c in CLASSES[env]}})
   return out

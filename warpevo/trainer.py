@@ -427,7 +427,7 @@ class Trainer:
     classes = descriptors.classify(self.env.name, x["behaviour"], described)
     for (k, b), w in worlds.items():
       ep = {"behaviour": b, "return": float(res.returns[w]), "length": int(res.lengths[w]), "class": str(classes[w])}
-      ep["descriptors"] = {name: float(described[name][w]) for name in descriptors.NAMES if name not in ("length", "reason")}
+      ep["descriptors"] = {name: float(described[name][w]) for name in descriptors.MEASURES}
       out.setdefault(self.reps[k].seed, []).append(ep | traj.world(w))
     return out
 
