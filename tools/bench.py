@@ -270,7 +270,7 @@ def study(
   cost = stage_costs(tr.trainers[0].rollout, device, steps, repeats)
   parts = {
     "physics": control_steps * cost["physics"],
-    "policy": control_steps * (cost["policy"] + cost["obs_stats"]),
+    "policy": control_steps * cost["policy"],
     "obs_reward_termination": control_steps * (cost["observe"] + cost["reward"] + cost["describe"] + cost["terminate"] + cost["feet_contact"]),
   }
   episodes = (t.episodes - timing0.episodes) / gens

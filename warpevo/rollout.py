@@ -1,6 +1,6 @@
 """Batched episodes: nworld policies, each in its own MJWarp world, evaluated for up to max_steps.
 
-One control step is ``accumulate_obs → policy (4 launches) → substeps × mjw.step → observe → reward →
+One control step is ``policy (3 launches) → substeps × mjw.step → observe → reward →
 describe → terminate → feet_contact``: Warp launches only, no host sync. ``check_every`` control steps are captured
 once as a graph and replayed — a CUDA graph on the GPU, Warp's recorded launch list on the CPU (which
 skips Python's per-launch cost: ~16× faster at 45 Hopper worlds, same results bit for bit); between
@@ -24,7 +24,7 @@ import mujoco_warp as mjw
 import numpy as np
 import warp as wp
 
-from warpevo.kernels import contacts, descriptors, obs_stats, observation, policy, reset, reward, termination
+from warpevo.kernels import contacts, descriptors, observation, policy, reset, reward, termination
 
 from . import physics
 from .config import EnvConfig, NetworkConfig, PhysicsConfig, RolloutConfig
@@ -179,7 +179,6 @@ class Rollout:
       self.params = wp.zeros((net.nparam, n), dtype=f32)  # a column per world: coalesced reads
       self.obs = wp.zeros((n, L.nobs), dtype=f32)
       self.x = wp.zeros((L.nobs, n), dtype=f32)
-      self.pre = wp.zeros((net.nhidden, n), dtype=f32)
       self.hidden = wp.zeros((net.nhidden, n), dtype=f32)
       self.norm_mean = wp.zeros((ngroup, L.nobs), dtype=f32)
       self.norm_std = wp.ones((ngroup, L.nobs), dtype=f32)
@@ -311,14 +310,14 @@ class Rollout:
       ],
     )
 
-  def _accumulate_obs(self) -> None:
-    self._launch(obs_stats.accumulate_obs, self.nworld, [self.obs, self.collect, self.done, self.obs_sum, self.obs_sumsq, self.obs_count])
-
   def _policy(self) -> None:
     n, net, L, done = self.nworld, self.net, self.layout, self.done
-    self._launch(policy.normalize_inputs, (L.nobs, n), [self.obs, self.norm_mean, self.norm_std, self.world_group, done, self.x])
-    self._launch(policy.hidden_preactivation, (net.nhidden, n), [self.params, self.x, done, self.pre])
-    self._launch(policy.hidden_activation, (net.nhidden, n), [self.ngated, self.pre, self.world_group, done, self.hidden])
+    self._launch(
+      policy.normalize_inputs,
+      (L.nobs, n),
+      [self.obs, self.norm_mean, self.norm_std, self.world_group, self.collect, done, self.x, self.obs_sum, self.obs_sumsq, self.obs_count],
+    )
+    self._launch(policy.hidden_layer, (net.nhidden - net.nhidden // 2, n), [self.ngated, self.params, self.x, self.world_group, done, self.hidden])
     self._launch(policy.output_layer, (L.nact, n), [net.nin, self.noise_std, self.params, self.hidden, self.noise_seed, self.lengths, done, self.d.ctrl])
 
   def _physics(self) -> None:
@@ -390,7 +389,6 @@ class Rollout:
   def stages(self) -> dict:
     """The launches of one control step, in order, by stage name (for per-stage timing)."""
     return {
-      "obs_stats": self._accumulate_obs,
       "policy": self._policy,
       "physics": self._physics,
       "observe": self._observe,
@@ -405,7 +403,6 @@ class Rollout:
     if trajectory is not None:
       trajectory.obs.append(self.obs.numpy().copy())
       trajectory.live.append(self.done.numpy() == 0)
-    self._accumulate_obs()
     self._policy()
     if trajectory is not None:
       trajectory.ctrl.append(self.d.ctrl.numpy().copy())
