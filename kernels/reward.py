@@ -4,7 +4,8 @@ for the Production of Multiple Behaviors" and its evorobotpy code; PAPER-SPEC.md
 Each step computes every term separately; the reward is ``Σ_k weight[behaviour, k] · term_k``, with the
 weights chosen on the host for the variant (paper or reference code). Terms, by ``reward_kind``:
 
-- ``REWARD_HOPPER``: progress = (d_old − d)/dt, |progress|, jump = |h − h_old|/dt.
+- ``REWARD_HOPPER``: progress = (d_old − d)/dt, |progress|, jump = |h − h_old|/dt, displacement = the torso's
+  (x, y) distance from where the episode started (m; weighted only by the ``in_place`` variant).
 - ``REWARD_ANT``: left = step·cos(self_angle − π/4), right = step·cos(self_angle + π/4), alive = 1,
   ctrl_sq = mean(ctrl²), at_limit = number of joints with |relative position| > 0.99.
 
@@ -14,6 +15,7 @@ self_angle = atan2(Δy, Δx) − yaw.
 
 import warp as wp
 
+from .descriptors import START_X, START_Y
 from .torso import joint_relative_pos, torso_pos, torso_rpy
 
 REWARD_HOPPER = wp.constant(0)
@@ -46,13 +48,15 @@ def reward(
   # In:
   behaviour_in: wp.array(dtype=int),
   done_in: wp.array(dtype=int),
+  descriptor_in: wp.array2d(dtype=float),
   # Data out:
   track_out: wp.array(dtype=wp.vec4),
   # Out:
   return_out: wp.array(dtype=float),
   term_sum_out: wp.array2d(dtype=float),
 ):
-  """weights (nbehaviour, nterm); track_out (nworld,) holds (x, y, h, d) of the previous step; return_out
+  """weights (nbehaviour, nterm); descriptor_in (nworld, NDESC) holds the episode's start; track_out (nworld,)
+  holds (x, y, h, d) of the previous step; return_out
   (nworld,) and term_sum_out (nworld, nterm) accumulate. A non-finite reward is not accumulated (the
   termination kernel ends that episode as non-finite)."""
   w = wp.tid()
@@ -71,6 +75,7 @@ def reward(
     t[0] = progress
     t[1] = wp.abs(progress)
     t[2] = wp.abs(now[2] - old[2]) / dt
+    t[3] = wp.length(wp.vec2(now[0] - descriptor_in[w, START_X], now[1] - descriptor_in[w, START_Y]))
   else:
     dx = now[0] - old[0]
     dy = now[1] - old[1]

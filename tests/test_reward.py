@@ -19,12 +19,20 @@ DT = 0.0165
 TARGET = np.array([1000.0, 0.0])
 
 
-def record(env_name, variant, jump_weight):
+def record(env_name, variant, jump_weight, displacement_weight=1.0):
   """Runs STEPS control steps with termination off; returns the rollout and per-step qpos/ctrl."""
   env = dataclasses.replace(get_env(env_name), z_fall=-1e9, pitch_limit=1e9)
   nin, nout = {"hopper": (17, 3), "ant": (30, 8)}[env_name]
   net = NetworkSpec.build(NetworkConfig(hidden=env.hidden), nin, nout)
-  r = Rollout(env, EnvConfig(name=env_name, max_steps=1000, reward_variant=variant, jump_weight=jump_weight), PhysicsConfig(), net, N, "cpu", RolloutConfig())
+  r = Rollout(
+    env,
+    EnvConfig(name=env_name, max_steps=1000, reward_variant=variant, jump_weight=jump_weight, displacement_weight=displacement_weight),
+    PhysicsConfig(),
+    net,
+    N,
+    "cpu",
+    RolloutConfig(),
+  )
   params = random_params(net, N, scale=0.5)
   r.reset(params, np.arange(N) % 2, np.arange(N) + 3, np.arange(N), action_noise=0.01)
   qpos, ctrl = [], []
@@ -42,7 +50,8 @@ def hopper_terms(qpos):
   d = np.hypot(TARGET[0] - x, TARGET[1] - 0.0)
   progress = (d[:-1] - d[1:]) / DT
   jump = np.abs(h[1:] - h[:-1]) / DT
-  return np.stack([progress, np.abs(progress), jump], -1)
+  displacement = np.abs(x[1:] - x[:1])  # the planar Hopper's torso moves in x only
+  return np.stack([progress, np.abs(progress), jump, displacement], -1)
 
 
 def ant_terms(qpos, ctrl, lower, upper):
@@ -65,16 +74,18 @@ def ant_terms(qpos, ctrl, lower, upper):
   )
 
 
-@pytest.mark.parametrize("variant,jump_weight", [("paper", 2.0), ("reference_code", 1.0)])
+@pytest.mark.parametrize("variant,jump_weight", [("paper", 2.0), ("reference_code", 1.0), ("in_place", 2.0)])
 def test_hopper_rewards(variant, jump_weight):
-  r, qpos, _ = record("hopper", variant, jump_weight)
-  terms = hopper_terms(qpos)  # (STEPS, N, 3)
+  r, qpos, _ = record("hopper", variant, jump_weight, displacement_weight=3.0)
+  terms = hopper_terms(qpos)  # (STEPS, N, 4)
   np.testing.assert_allclose(r.term_sums.numpy(), terms.sum(0), rtol=1e-3, atol=2e-3)
-  W = reward_weights(get_env("hopper"), variant, DT, jump_weight)
+  W = reward_weights(get_env("hopper"), variant, DT, jump_weight, displacement_weight=3.0)
   if variant == "paper":  # hand-written: b1 = progress, b2 = w·jump − 0.5·progress
-    np.testing.assert_allclose(W, [[1, 0, 0], [-0.5, 0, 2.0]])
-  else:  # b2 = w·jump − 0.5·|progress|
-    np.testing.assert_allclose(W, [[1, 0, 0], [0, -0.5, 1.0]])
+    np.testing.assert_allclose(W, [[1, 0, 0, 0], [-0.5, 0, 2.0, 0]])
+  elif variant == "reference_code":  # b2 = w·jump − 0.5·|progress|
+    np.testing.assert_allclose(W, [[1, 0, 0, 0], [0, -0.5, 1.0, 0]])
+  else:  # b2 = the paper's − 3·(distance from the start)
+    np.testing.assert_allclose(W, [[1, 0, 0, 0], [-0.5, 0, 2.0, -3.0]])
   expected = np.einsum("snk,nk->n", terms, W[np.arange(N) % 2])
   np.testing.assert_allclose(r.returns.numpy(), expected, rtol=1e-3, atol=2e-3)
   assert np.abs(terms[..., 0]).max() > 0.1  # the robots moved
@@ -97,5 +108,7 @@ def test_ant_rewards(variant):
 
 
 def test_unknown_variant():
-  with pytest.raises(ValueError, match="valid choices: paper, reference_code"):
+  with pytest.raises(ValueError, match="'papr' for hopper; valid choices: paper, reference_code, in_place$"):
     reward_weights(get_env("hopper"), "papr", DT)
+  with pytest.raises(ValueError, match="'in_place' for ant; valid choices: paper, reference_code$"):
+    reward_weights(get_env("ant"), "in_place", DT)

@@ -19,9 +19,15 @@ class EnvConfig:
   max_steps: int = 500
   """Control steps per episode at most."""
   reward_variant: str = "paper"
-  """Reward formulas: paper (as the paper states them) or reference_code (as the study's code ran)."""
+  """Reward formulas: paper (as the paper states them), reference_code (as the study's code ran) or, beyond
+  the study and for the Hopper only, in_place: the paper's, behaviour 2 also paying displacement_weight per
+  metre of the torso's distance from its start, every step."""
   jump_weight: float = 2.0
   """Hopper behaviour 2: weight of |Δh|/dt (2.0 in the paper; the code used 1.0 for strategy 1 runs)."""
+  displacement_weight: float = 1.0
+  """Hopper behaviour 2 under reward_variant=in_place: cost per step of each metre from the start. At 1 a
+  hop 1 m away (the edge of the in-place class, docs/behaviours.md) loses about half of what a good in-place
+  hop earns per step (2·|Δh|/dt ≈ 2.4 at a return of 1200 over 500 steps); one that drifts 5 m loses it all."""
   reset_noise: float = 0.1
   """Actuated joints start uniform(−reset_noise, reset_noise) rad around 0."""
 
@@ -207,13 +213,11 @@ def _check(ok: bool, message: str) -> None:
 
 def validate(cfg: Config) -> None:
   """Checks of values a type cannot express; raises ValueError naming the value and the valid range."""
-  from .envs import ENVS, REWARD_VARIANTS
+  from .envs import ENVS, variant_error
 
   _check(cfg.env.name in ENVS, f"unknown env {cfg.env.name!r}; valid choices: {', '.join(ENVS)}")
-  _check(
-    cfg.env.reward_variant in REWARD_VARIANTS,
-    f"unknown env.reward_variant {cfg.env.reward_variant!r}; valid choices: {', '.join(REWARD_VARIANTS)}",
-  )
+  variant_problem = cfg.env.name in ENVS and variant_error(ENVS[cfg.env.name], cfg.env.reward_variant)
+  _check(not variant_problem, variant_problem or "")
   _check(cfg.network.type in NETWORK_TYPES, f"unknown network {cfg.network.type!r}; valid choices: {', '.join(NETWORK_TYPES)}")
   _check(cfg.network.split in GATED_SPLITS, f"unknown network.split {cfg.network.split!r}; valid choices: {', '.join(GATED_SPLITS)}")
   _check(cfg.es.rank_within in RANK_WITHIN, f"unknown es.rank_within {cfg.es.rank_within!r}; valid choices: {', '.join(RANK_WITHIN)}")
@@ -246,6 +250,7 @@ def validate(cfg: Config) -> None:
   _check(0 <= cfg.es.beta1 < 1 and 0 <= cfg.es.beta2 < 1, f"es.beta1={cfg.es.beta1}, es.beta2={cfg.es.beta2} must be in [0, 1)")
   _check(0 < cfg.es.normalizer_fraction <= 1, f"es.normalizer_fraction={cfg.es.normalizer_fraction} must be in (0, 1]")
   _check(cfg.es.weight_decay >= 0, f"es.weight_decay={cfg.es.weight_decay} must be >= 0")
+  _check(cfg.env.displacement_weight >= 0, f"env.displacement_weight={cfg.env.displacement_weight} must be >= 0")
   _check(cfg.env.reset_noise >= 0, f"env.reset_noise={cfg.env.reset_noise} must be >= 0")
   _check(cfg.network.action_noise >= 0, f"network.action_noise={cfg.network.action_noise} must be >= 0")
 

@@ -21,7 +21,8 @@ ROOT_FREE = 1  # kernels.torso.ROOT_FREE: free joint
 REWARD_HOPPER = 0  # kernels.reward.REWARD_HOPPER
 REWARD_ANT = 1  # kernels.reward.REWARD_ANT
 
-REWARD_VARIANTS = ("paper", "reference_code")
+REWARD_VARIANTS = ("paper", "reference_code", "in_place")
+"""paper and reference_code are the study's; in_place (Hopper only) goes beyond it (``reward_weights``)."""
 BEHAVIOURS = 2
 BEHAVIOUR_VALUE = 5.0  # the behaviour inputs: (5, 0) for behaviour 1, (0, 5) for behaviour 2
 
@@ -55,7 +56,7 @@ HOPPER = EnvSpec(
   z_fall=0.8,
   pitch_limit=1.0,
   reward_kind=REWARD_HOPPER,
-  terms=("progress", "abs_progress", "jump"),
+  terms=("progress", "abs_progress", "jump", "displacement"),
   hidden=50,
 )
 
@@ -81,20 +82,32 @@ def get_env(name: str) -> EnvSpec:
   return ENVS[name]
 
 
-def reward_weights(env: EnvSpec, variant: str, dt: float, jump_weight: float = 2.0) -> np.ndarray:
+def variant_error(env: EnvSpec, variant: str) -> str | None:
+  """Why ``variant`` is not a reward of ``env`` (one line naming the valid choices), or None."""
+  valid = REWARD_VARIANTS if env.reward_kind == REWARD_HOPPER else tuple(v for v in REWARD_VARIANTS if v != "in_place")
+  if variant in valid:
+    return None
+  return f"unknown env.reward_variant {variant!r} for {env.name}; valid choices: {', '.join(valid)}"
+
+
+def reward_weights(env: EnvSpec, variant: str, dt: float, jump_weight: float = 2.0, displacement_weight: float = 1.0) -> np.ndarray:
   """Weights (behaviours, terms): the reward of a step is ``weights[behaviour] @ terms``.
 
   Hopper behaviour 1 (jump forward): progress. Behaviour 2 (jump in place):
-  jump_weight·|Δh|/dt − 0.5·progress (paper, signed) or − 0.5·|progress| (reference code).
+  jump_weight·|Δh|/dt − 0.5·progress (paper, signed) or − 0.5·|progress| (reference code); in_place, beyond
+  the study, is the paper's reward less displacement_weight·(distance from the episode's start), so a hop
+  that drifts pays for every metre on every step (the paper's signed term instead pays for going backward).
   Ant behaviour 1/2 (45° left/right): step·cos(self_angle ∓ π/4) (paper); the reference code divides the
   step by dt and adds 0.01 − 0.01·mean(ctrl²) − 0.1·(joints at their limit).
   """
-  if variant not in REWARD_VARIANTS:
-    raise ValueError(f"unknown reward variant {variant!r}; valid choices: {', '.join(REWARD_VARIANTS)}")
+  problem = variant_error(env, variant)
+  if problem:
+    raise ValueError(problem)
   if env.reward_kind == REWARD_HOPPER:
-    if variant == "paper":
-      return np.array([[1.0, 0.0, 0.0], [-0.5, 0.0, jump_weight]])
-    return np.array([[1.0, 0.0, 0.0], [0.0, -0.5, jump_weight]])
+    if variant == "reference_code":
+      return np.array([[1.0, 0.0, 0.0, 0.0], [0.0, -0.5, jump_weight, 0.0]])
+    penalty = displacement_weight if variant == "in_place" else 0.0
+    return np.array([[1.0, 0.0, 0.0, 0.0], [-0.5, 0.0, jump_weight, -penalty]])
   if variant == "paper":
     return np.array([[1.0, 0.0, 0.0, 0.0, 0.0], [0.0, 1.0, 0.0, 0.0, 0.0]])
   return np.array([[1.0 / dt, 0.0, 0.01, -0.01, -0.1], [0.0, 1.0 / dt, 0.01, -0.01, -0.1]])

@@ -167,7 +167,7 @@ class Rollout:
     self.layout = EnvLayout.read(env, self.mjm, physics_cfg.substeps)
     if net.nin != self.layout.nobs or net.nout != self.layout.nact:
       raise ValueError(f"network {net.nin}→{net.nout} does not fit {env.name} ({self.layout.nobs} obs, {self.layout.nact} actions)")
-    self.weights = reward_weights(env, env_cfg.reward_variant, self.layout.dt, env_cfg.jump_weight)
+    self.weights = reward_weights(env, env_cfg.reward_variant, self.layout.dt, env_cfg.jump_weight, env_cfg.displacement_weight)
     ncon, njmax = physics.contact_capacity(self.mjm)
     self.nconmax = ncon if nconmax is None else nconmax
     L, n = self.layout, nworld
@@ -344,6 +344,7 @@ class Rollout:
         self.d.ctrl,
         self.behaviour,
         self.done,
+        self.descriptors,
         self.track,
         self.returns,
         self.term_sums,
