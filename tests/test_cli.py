@@ -52,7 +52,7 @@ def test_presets_compose():
   p = config(["experiment=paper_ant"])
   assert (p.env.name, p.network.hidden, p.budget_steps, p.es.pairs, p.es.sigma) == ("ant", 100, 100_000_000, 20, 0.02)
   big = config(["experiment=large_population"])
-  assert (big.env.name, big.es.pairs, big.es.lr, big.es.sigma, big.strategy.name, big.budget_steps) == ("hopper", 256, 0.1, 0.1, "paired", 10_000_000)
+  assert (big.env.name, big.es.pairs, big.es.lr, big.es.sigma, big.strategy.name, big.budget_steps) == ("hopper", 256, 0.1, 0.1, "per_behaviour", 10_000_000)
   h = config(["experiment=paper_hopper", "network=gated", "es.sigma=0.03"])
   assert (h.network.type, h.es.sigma, h.strategy.name, h.budget_steps) == ("gated", 0.03, "paired", 50_000_000)
 
