@@ -5,7 +5,10 @@ import sys
 
 import pytest
 
-from warpevo.cli import UsageError, check_overrides
+from warpevo import rundir
+from warpevo.cli import check_overrides
+from warpevo.log.reader import read
+from warpevo.log.writer import RunLog
 from warpevo.tools import carry, inspect_run, replay, report
 from warpevo.tools.bad_inputs import CASES
 from warpevo.train import run
@@ -31,6 +34,10 @@ def scratch(tmp_path_factory):
   (d / "junk.mcap").write_bytes(b"not an mcap")
   (d / "cut.mcap").write_bytes((d / "finished" / "seed_1.mcap").read_bytes()[:20])
   (d / "empty").mkdir()
+  (d / "untrained").mkdir()
+  log = RunLog(str(d / "untrained" / "seed_1.mcap"))  # as a run killed before its first checkpoint leaves it
+  log.write("/run", read(str(d / "finished" / "seed_1.mcap")).run)
+  log.close()
   return d
 
 
@@ -38,17 +45,18 @@ def scratch(tmp_path_factory):
 def test_bad_input(prog, args, message, scratch, capsys):
   args = [a.replace("{dir}", str(scratch)) for a in args]
   message = message.replace("{dir}", str(scratch))
-  if prog == "warpevo-train":
-    with pytest.raises(UsageError) as e:
-      check_overrides(args)
+  if prog == "warpevo-train":  # as warpevo-train's main checks, before Hydra creates or writes a directory
+    with pytest.raises(ValueError) as e:
+      cfg = check_overrides(args)
+      rundir.guard(args, cfg.resume, cfg.auto_resume)
     assert str(e.value) == message
   else:
     assert TOOLS[prog](args) == 2
     assert capsys.readouterr().err.strip() == f"{prog}: error: {message}"
 
 
-def test_at_least_twenty_cases():
-  assert len(CASES) >= 20
+def test_at_least_seventy_cases():
+  assert len(CASES) >= 70
 
 
 def test_train_exit_code_and_stderr(tmp_path):
@@ -58,21 +66,26 @@ def test_train_exit_code_and_stderr(tmp_path):
   assert not (tmp_path / "runs").exists()
 
 
-def test_multirun_keeps_other_jobs_when_one_fails(tmp_path):
-  args = [
-    "-m",
-    "network=gated",
-    "network.split=reference_code",
-    "network.hidden=50,1",
-    "max_generations=1",
-    "es.pairs=1",
-    "env.max_steps=10",
-    "device=cpu",
-    "quiet=true",
-    f"hydra.sweep.dir={tmp_path}",
-  ]
-  p = subprocess.run([sys.executable, "-m", "warpevo", *args], capture_output=True, text=True, timeout=300)
-  assert p.returncode == 1
+def test_multirun_keeps_other_jobs_when_one_fails(tmp_path, monkeypatch, capsys):
+  """Every value is checked before a sweep starts, so a job fails only while it trains: job 1 made to fail
+  there costs job 0 nothing, its error is in its dir and the exit code is 1."""
+  from warpevo import train
+
+  real = train.run
+
+  def run(cfg, out_dir, records=None, job=0):
+    if job == 1:
+      raise RuntimeError("injected failure")
+    return real(cfg, out_dir, records, job)
+
+  monkeypatch.setattr(train, "run", run)
+  monkeypatch.setattr(train, "FAILED_JOBS", [])
+  args = ["-m", "seed=1,2", "max_generations=1", "es.pairs=1", "env.max_steps=10", "device=cpu", "quiet=true", f"hydra.sweep.dir={tmp_path}"]
+  monkeypatch.setattr(sys, "argv", ["warpevo-train", *args])
+  with pytest.raises(SystemExit) as e:
+    train.main()
+  assert e.value.code == 1
+  err = capsys.readouterr().err
   assert (tmp_path / "0" / "summary.json").exists() and not (tmp_path / "1" / "summary.json").exists()
-  assert "leaves no gated unit" in (tmp_path / "1" / "error.txt").read_text()
-  assert "1 job(s) failed" in p.stderr and f"job 1 ({tmp_path / '1'}): ValueError" in p.stderr
+  assert (tmp_path / "1" / "error.txt").read_text() == "RuntimeError: injected failure\n"
+  assert "1 job(s) failed" in err and f"job 1 ({tmp_path / '1'}): RuntimeError: injected failure" in err

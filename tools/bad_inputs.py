@@ -1,6 +1,7 @@
 """The catalogue of bad inputs and the exact one-line error each gets (docs/bad-input.md is generated from
 it; tests/test_bad_input.py runs every case). ``{dir}`` stands for a scratch directory the test makes:
-``{dir}/finished`` holds a finished run, ``{dir}/corrupt`` a run whose log is corrupted, ``{dir}/junk.mcap``
+``{dir}/finished`` holds a finished run, ``{dir}/untrained`` one stopped before its first checkpoint,
+``{dir}/corrupt`` a run whose log is corrupted, ``{dir}/junk.mcap``
 a file that is not MCAP, ``{dir}/cut.mcap`` a log cut after its first bytes."""
 
 ES_KEYS = "es.beta1, es.beta2, es.epsilon, es.lr, es.lr_decay, es.name, es.normalizer_all, es.normalizer_fraction, es.normalizer_var_floor, es.pairs, es.rank_within, es.sigma, es.weight_decay"
@@ -38,6 +39,23 @@ CASES: list[tuple[str, list[str], str]] = [
   ("warpevo-train", ["env.reward_variant=code"], "unknown env.reward_variant 'code' for hopper; valid choices: paper, reference_code, in_place"),
   ("warpevo-train", ["env=ant", "env.reward_variant=in_place"], "unknown env.reward_variant 'in_place' for ant; valid choices: paper, reference_code"),
   ("warpevo-train", ["env.reward_variant=in_place", "env.displacement_weight=-1"], "env.displacement_weight=-1.0 must be >= 0"),
+  ("warpevo-train", ["physics.integrator=rk5"], "unknown physics.integrator 'rk5'; valid choices: euler, implicitfast, rk4"),
+  ("warpevo-train", ["physics.solver=pgs"], "unknown physics.solver 'pgs'; valid choices: newton, cg"),
+  ("warpevo-train", ["physics.cone=round"], "unknown physics.cone 'round'; valid choices: pyramidal, elliptic"),
+  ("warpevo-train", ["physics.timestep=0"], "physics.timestep=0.0 must be > 0"),
+  ("warpevo-train", ["physics.ls_iterations=0"], "physics.ls_iterations=0 must be > 0"),
+  ("warpevo-train", ["seed=-1"], "seed=-1 must be >= 0"),
+  ("warpevo-train", ["env.max_steps=0"], "env.max_steps=0 must be > 0"),
+  ("warpevo-train", ["env.reset_noise=-0.1"], "env.reset_noise=-0.1 must be >= 0"),
+  ("warpevo-train", ["network.init_norm_hidden=-1"], "network.init_norm_hidden=-1.0 must be >= 0"),
+  ("warpevo-train", ["network.action_noise=-1"], "network.action_noise=-1.0 must be >= 0"),
+  (
+    "warpevo-train",
+    ["network=gated", "network.split=reference_code", "network.hidden=10"],
+    "network.split=reference_code leaves no gated unit for nin=17, hidden=10",
+  ),
+  ("warpevo-train", ["es.weight_decay=-1"], "es.weight_decay=-1.0 must be >= 0"),
+  ("warpevo-train", ["checkpoint_every=0"], "checkpoint_every=0 must be > 0"),
   ("warpevo-train", ["device=tpu"], "unknown device 'tpu'; valid choices: auto, cpu, cuda:N, per_job"),
   ("warpevo-train", ["hydra.run.dir=/proc/warpevo"], "hydra.run.dir='/proc/warpevo' cannot be created: /proc is not writable (No such file or directory)"),
   ("warpevo-train", ["resume=/nonexistent"], "resume='/nonexistent': no such directory"),
@@ -46,6 +64,21 @@ CASES: list[tuple[str, list[str], str]] = [
     "warpevo-train",
     ["resume={dir}/finished"],
     "resume='{dir}/finished': the run already finished (summary.json is there); raise max_generations or budget_steps to extend it",
+  ),
+  (
+    "warpevo-train",
+    ["resume={dir}/untrained"],
+    "resume='{dir}/untrained': nothing was trained yet (the run stopped before its first checkpoint); start it again with its command and auto_resume=true",
+  ),
+  (
+    "warpevo-train",
+    ["hydra.run.dir={dir}/finished"],
+    "'{dir}/finished' holds a finished run (summary.json); extend it with resume={dir}/finished budget_steps=..., or choose a new directory",
+  ),
+  (
+    "warpevo-train",
+    ["hydra.run.dir={dir}/untrained", "seed=2"],
+    "'{dir}/untrained' holds a run stopped before its first checkpoint; start it again with auto_resume=true, or choose a new directory",
   ),
   ("warpevo-train", ["resume={dir}/corrupt"], "resume='{dir}/corrupt': seed_1.mcap is not a readable warpevo log (not an MCAP file: bad magic bytes)"),
   ("warpevo-inspect", ["{dir}/missing.mcap"], "cannot read '{dir}/missing.mcap': No such file or directory"),

@@ -55,9 +55,10 @@ def _check_writable(key: str, path: str) -> None:
     raise UsageError(f"{key}={path!r} cannot be created: {parent} is not writable ({e.strerror})") from None
 
 
-def check_overrides(args: list[str]) -> None:
+def check_overrides(args: list[str]):
   """Raises UsageError for an unknown group choice, an unknown key, a value of the wrong type or out of
-  range, or an unknown device: every value of every sweep is checked."""
+  range, or an unknown device: every value of every sweep is checked. Returns the config of the sweep's
+  first job (the command's own for a single run)."""
   from hydra import compose, initialize_config_dir
   from hydra.core.global_hydra import GlobalHydra
   from hydra.core.override_parser.overrides_parser import OverridesParser
@@ -90,6 +91,7 @@ def check_overrides(args: list[str]) -> None:
       raise UsageError(f"unknown key {key!r}; valid keys{' under ' + parent if parent else ''}: {', '.join(near)}")
     cases.append((o.input_line or f"{key}={','.join(values)}", values))
   fixed = [line for line, values in cases if len(values) == 1]
+  first = [f"{line.split('=', 1)[0]}={values[0]}" for line, values in cases]
   register()
   GlobalHydra.instance().clear()
   with initialize_config_dir(config_dir=CONF_DIR, version_base="1.3"):
@@ -103,7 +105,9 @@ def check_overrides(args: list[str]) -> None:
           if cfg.resume:
             from . import resume
 
-            resume.resolve(resume.load(cfg.resume), [o.input_line or "" for o in overrides], cfg.resume_force)
+            resume.resolve(resume.load(cfg.resume, restartable=True), [o.input_line or "" for o in overrides], cfg.resume_force)
         except Exception as e:
           raise UsageError(_first_line(e)) from None
+    cfg = to_config(compose("config", first))
   GlobalHydra.instance().clear()
+  return cfg

@@ -182,7 +182,9 @@ class Config:
   resume_force: bool = False
   """Resume even when an override would change results."""
   auto_resume: bool = False
-  """If the run dir already holds this run's unfinished logs (a requeued job), continue them."""
+  """If the run dir already holds this run (a requeued job): continue its unfinished logs, do nothing if it
+  finished, start afresh if it stopped before its first checkpoint. Without it a fresh run into a directory
+  that holds a run is refused."""
 
 
 def done_fraction(steps: float, generation: int, budget_steps: int, max_generations: int | None) -> float:
@@ -253,6 +255,12 @@ def validate(cfg: Config) -> None:
   _check(cfg.env.displacement_weight >= 0, f"env.displacement_weight={cfg.env.displacement_weight} must be >= 0")
   _check(cfg.env.reset_noise >= 0, f"env.reset_noise={cfg.env.reset_noise} must be >= 0")
   _check(cfg.network.action_noise >= 0, f"network.action_noise={cfg.network.action_noise} must be >= 0")
+  for key, value in {"seed": cfg.seed, "network.init_norm_hidden": cfg.network.init_norm_hidden, "network.init_norm_out": cfg.network.init_norm_out}.items():
+    _check(value >= 0, f"{key}={value} must be >= 0")
+  # The physics choices and the network's shape, as the run will build them (the model loads in milliseconds).
+  from .rollout import policy_network
+
+  policy_network(ENVS[cfg.env.name], cfg.physics, cfg.network)
 
 
 def register() -> None:

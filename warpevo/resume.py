@@ -54,8 +54,10 @@ def finished(run_dir: str) -> bool:
   return (Path(run_dir) / "summary.json").exists()
 
 
-def load(run_dir: str, who: str = "resume") -> dict[int, RunRecord]:
-  """The run's logs by seed; ValueError (one line, starting ``who=RUN_DIR``) when there is nothing to resume."""
+def load(run_dir: str, who: str = "resume", restartable: bool = False) -> dict[int, RunRecord]:
+  """The run's logs by seed; ValueError (one line, starting ``who=RUN_DIR``) when there is nothing to resume.
+  ``restartable``: a replication stopped before its first checkpoint is kept (training restarts it from
+  scratch) as long as another has a checkpoint."""
   d = Path(run_dir)
   if not d.is_dir():
     raise ValueError(f"{who}={run_dir!r}: no such directory")
@@ -67,9 +69,13 @@ def load(run_dir: str, who: str = "resume") -> dict[int, RunRecord]:
     rec = read(str(p))
     if rec.run is None:
       raise ValueError(f"{who}={run_dir!r}: {p.name} is not a readable warpevo log ({rec.truncated})")
-    if not rec.checkpoints:
-      raise ValueError(f"{who}={run_dir!r}: {p.name} holds no checkpoint yet (the run died in its first generations)")
+    if not rec.checkpoints and not restartable:
+      raise ValueError(f"{who}={run_dir!r}: {p.name} holds no checkpoint yet (the run stopped in its first generations)")
     records[rec.run["seed"]] = rec
+  if not any(rec.checkpoints for rec in records.values()):
+    raise ValueError(
+      f"{who}={run_dir!r}: nothing was trained yet (the run stopped before its first checkpoint); start it again with its command and auto_resume=true"
+    )
   return records
 
 

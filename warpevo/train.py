@@ -20,8 +20,8 @@ from hydra.experimental.callback import Callback
 from hydra.types import RunMode
 from omegaconf import DictConfig
 
-from . import checkpoint
-from .cli import CONF_DIR, UsageError, check_overrides
+from . import checkpoint, rundir
+from .cli import CONF_DIR, check_overrides
 from .config import Config, done_fraction, register, to_config, to_dict, validate
 from .log.arrays import encode
 from .log.writer import RunLog, continue_log
@@ -175,7 +175,8 @@ class Job:
     logs = self.logs
     for rep in runner.reps:
       path = os.path.join(out_dir, f"seed_{rep.seed}.mcap")
-      if records is None:
+      rec = records.get(rep.seed) if records is not None else None
+      if rec is None or not rec.checkpoints:  # a fresh replication, or one stopped before its first checkpoint
         logs[rep.seed] = RunLog(path)
         logs[rep.seed].write(
           "/run",
@@ -190,7 +191,6 @@ class Job:
           },
         )
       else:
-        rec = records[rep.seed]
         checkpoint.restore(rep, rec.checkpoints[-1])
         rep.training = not rep.out_of_budget()  # a raised budget or generation limit extends a finished replication
         logs[rep.seed] = continue_log(path, _with_limits(rec.messages, cfg), rep.generation)
@@ -201,7 +201,7 @@ class Job:
     # line each time the slowest replication still training completes one, from every replication's latest.
     self.latest: dict[int, tuple] = {}
     self.shown: float = 0.0
-    self.checkpointed = {rep.seed: _progress_mark(rep) if records is not None else (-1, -1) for rep in runner.reps}
+    self.checkpointed = {rep.seed: _progress_mark(rep) if rep.generation > 0 else (-1, -1) for rep in runner.reps}
     self.frac0 = {r.seed: done_fraction(r.steps, r.generation, cfg.budget_steps, cfg.max_generations) for r in runner.reps}
     self.training_started = 0.0  # set by ready
 
@@ -385,14 +385,25 @@ def _app(dcfg: DictConfig) -> None:
 
     out_dir, job = hc.runtime.output_dir, hc.job.num if hc.mode == RunMode.MULTIRUN else 0
     records = None
+    state = rundir.NOTHING if cfg.resume else rundir.holds(out_dir)
     if cfg.resume:
-      records = resume.load(cfg.resume)
+      records = resume.load(cfg.resume, restartable=True)
       todo, out_dir = resume.resolve(records, list(hc.overrides.task), cfg.resume_force), cfg.resume
-    elif cfg.auto_resume and any(Path(out_dir).glob("seed_*.mcap")) and not resume.finished(out_dir):
-      records = resume.load(out_dir)  # a requeued job: continue where it was stopped
-      todo = resume.resolve(records, [], False)
-    else:
+    elif state == rundir.NOTHING:
       todo = cfg
+    elif not cfg.auto_resume:
+      raise ValueError(rundir.refusal(out_dir, state))
+    elif state == rundir.FINISHED:
+      print(f"warpevo-train: {rundir.finished_note(out_dir)}", flush=True)
+      return
+    elif state == rundir.UNTRAINED:  # a requeued job that had trained nothing: start it afresh
+      print(f"warpevo-train: {out_dir!r} holds a run stopped before its first checkpoint: starting it afresh", flush=True)
+      for p in rundir.run_logs(out_dir):
+        p.unlink()
+      todo = cfg
+    else:
+      records = resume.load(out_dir, restartable=True)  # a requeued job: continue where it was stopped
+      todo = resume.resolve(records, [], False)
     if cfg.together and hc.mode == RunMode.MULTIRUN:
       if hc.launcher._target_ != BASIC_LAUNCHER:
         raise ValueError(f"together=true runs the jobs in this process: it needs Hydra's basic launcher, not {hc.launcher._target_}")
@@ -463,10 +474,14 @@ def _run_together() -> None:
 
 def main() -> None:
   try:
-    check_overrides(sys.argv[1:])
-  except UsageError as e:
+    cfg = check_overrides(sys.argv[1:])
+    note = rundir.guard(sys.argv[1:], cfg.resume, cfg.auto_resume)
+  except ValueError as e:  # UsageError and the run-dir guard's refusal
     print(f"warpevo-train: error: {e}", file=sys.stderr)
     raise SystemExit(2) from None
+  if note:
+    print(f"warpevo-train: {note}", flush=True)
+    return
   resume_dir = next((a.split("=", 1)[1] for a in sys.argv[1:] if a.startswith("resume=")), None)
   multirun = any(a in ("-m", "--multirun") for a in sys.argv[1:])
   if resume_dir and not multirun and not any(a.startswith("hydra.run.dir=") for a in sys.argv):
