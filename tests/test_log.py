@@ -91,6 +91,65 @@ def test_cut_file_keeps_every_complete_chunk(runs, tmp_path):
       assert sum(rec.counts.values()) == sum(per_chunk[: i + 1]) and not rec.complete
 
 
+@pytest.mark.parametrize("stride", [pytest.param(1, marks=pytest.mark.slow), 61])
+def test_a_log_cut_at_every_byte_of_its_last_three_chunks_reads_without_a_traceback(runs, tmp_path, stride):
+  """Every byte (the soak, -m slow; ~90 s on the CPU) or every 61st (the default suite)."""
+  path = runs / "paired" / "seed_1.mcap"
+  data = path.read_bytes()
+  with open(path, "rb") as f:
+    chunks = sorted(make_reader(f).get_summary().chunk_indexes, key=lambda c: c.chunk_start_offset)
+  start = chunks[-3].chunk_start_offset
+  full = read(str(path))
+  for cut in range(start, len(data) + 1, stride):
+    (tmp_path / "cut.mcap").write_bytes(data[:cut])
+    rec = read(str(tmp_path / "cut.mcap"))
+    assert rec.run == full.run and rec.generations == full.generations[: len(rec.generations)]
+    assert rec.truncated is None or rec.truncated == "the file ends inside a record: cut short"
+
+
+def rewritten(src, dst, change):
+  """src's messages written anew to dst, each (topic, data) passed through change first (None drops it)."""
+  from warpevo.log.writer import RunLog
+
+  log = RunLog(str(dst))
+  for topic, t, data in read(str(src)).messages:
+    out = change(topic, dict(data))
+    if out is not None:
+      log._writer.add_message(log._channels[topic], log_time=t, publish_time=t, data=out if isinstance(out, bytes) else json.dumps(out).encode())
+  log.close()
+  return read(str(dst))
+
+
+@pytest.mark.parametrize(
+  "change,why",
+  [
+    (lambda t, d: {k: v for k, v in d.items() if k != "steps"} if t == "/generation" else d, "/generation message 1 is malformed: no 'steps'"),
+    (lambda t, d: d | {"steps": "many"} if t == "/generation" else d, "/generation message 1 is malformed: 'steps' is 'many', not of type integer"),
+    (lambda t, d: b"{not json" if t == "/generation" else d, "/generation message 1 is not JSON"),
+    (lambda t, d: [1, 2] if t == "/checkpoint" else d, "/checkpoint message 1 is malformed: a JSON list, not an object"),
+  ],
+)
+def test_a_malformed_message_ends_the_reading_in_one_line(runs, tmp_path, change, why, capsys):
+  rec = rewritten(runs / "paired" / "seed_1.mcap", tmp_path / "bad.mcap", change)
+  assert rec.truncated == why and rec.run is not None
+  assert inspect_run.main([str(tmp_path / "bad.mcap")]) == 0  # what came before it is shown
+  assert why in capsys.readouterr().out
+
+
+def test_a_log_from_a_newer_warpevo_is_named_as_such(runs, tmp_path, monkeypatch, capsys):
+  from warpevo.log import schemas
+
+  monkeypatch.setattr(schemas, "SCHEMA_VERSION", 99)
+  rewritten(runs / "paired" / "seed_1.mcap", tmp_path / "new.mcap", lambda t, d: d)
+  monkeypatch.undo()
+  rec = read(str(tmp_path / "new.mcap"))
+  assert rec.run is None
+  assert rec.truncated == f"written by a newer warpevo (log schema v99; this one reads up to v{schemas.SCHEMA_VERSION}): upgrade warpevo to read it"
+  assert inspect_run.main([str(tmp_path / "new.mcap")]) == 2
+  err = capsys.readouterr().err.strip().splitlines()
+  assert err == [f"warpevo-inspect: error: '{tmp_path / 'new.mcap'}' is not a readable warpevo run log ({rec.truncated})"]
+
+
 def test_arrays_are_checked():
   a = np.arange(6, dtype=np.float32).reshape(2, 3)
   np.testing.assert_array_equal(arrays.decode(arrays.encode(a)), a)
@@ -112,7 +171,7 @@ def test_inspect(runs, tmp_path, capsys):
   assert "status: incomplete after generation" in capsys.readouterr().out
   (tmp_path / "junk.mcap").write_bytes(b"not an mcap")
   assert inspect_run.main([str(tmp_path / "junk.mcap")]) == 2
-  assert "is not a warpevo run log" in capsys.readouterr().err
+  assert "is not a readable warpevo run log" in capsys.readouterr().err
 
 
 def test_inspect_run_dir_lists_the_replications(runs, capsys):

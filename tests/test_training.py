@@ -260,6 +260,33 @@ def test_nonfinite_candidates_rank_last_and_are_counted(monkeypatch):
   assert "failed episodes 1 (nonfinite 1, overflow 0)" in train._progress([(t.reps[0], seen[-1])], cfg, 0.0, seen[-1]["generation"])
 
 
+def test_generations_in_which_every_candidate_failed_take_no_step_and_stop_the_run(monkeypatch, tmp_path):
+  """From the third generation every candidate's parameters are NaN: those generations take no ES step
+  (Adam's step count stays 2, the log says es_step false and counts them), and the third in a row
+  (max_failed_generations=3) stops the run with one line and a checkpoint to resume from."""
+  from warpevo import train
+  from warpevo.log.reader import read
+
+  ask = openai.ask
+
+  def poisoned(state, rng, cfg):
+    eps, cand = ask(state, rng, cfg)
+    if state.t >= 2:
+      cand[:] = np.nan
+    return eps, cand
+
+  monkeypatch.setattr(openai, "ask", poisoned)
+  cfg = small(max_failed_generations=3)
+  cfg.max_generations, cfg.quiet = 10, True
+  with pytest.raises(train.TrainingFailed, match=r"^seed 1: no candidate's episodes ran without failing .* in 3 generations in a row; checkpointed"):
+    train.run(cfg, str(tmp_path))
+  rec = read(str(tmp_path / "seed_1.mcap"))
+  assert [g["es_step"] for g in rec.generations] == [True, True, False, False, False]
+  assert [g["failed_in_a_row"] for g in rec.generations] == [0, 0, 1, 2, 3]
+  assert (rec.checkpoints[-1]["generation"], rec.checkpoints[-1]["adam_t"], rec.checkpoints[-1]["failed_in_a_row"]) == (5, 2, 3)
+  assert not (tmp_path / "summary.json").exists()
+
+
 def test_contact_overflow_fails_episodes_without_stopping_the_run(monkeypatch):
   """A forced overflow (one contact slot per world): the episodes still running when the shared contact
   pool overflows end as `overflow` and rank last, the generation counts them as failed, and the run

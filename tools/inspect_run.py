@@ -210,7 +210,7 @@ def main(argv: list[str] | None = None) -> int:
     print(f"warpevo-inspect: error: cannot read {a.run!r}: {e.strerror}", file=sys.stderr)
     return 2
   if rec.run is None:
-    print(f"warpevo-inspect: error: {a.run!r} is not a warpevo run log ({rec.truncated})", file=sys.stderr)
+    print(f"warpevo-inspect: error: {a.run!r} is not a readable warpevo run log ({rec.truncated})", file=sys.stderr)
     return 2
   if a.csv:
     table = rows(rec)

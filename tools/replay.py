@@ -80,7 +80,7 @@ def replay(path: str, out: str | None, device: str, episodes: int, draw: bool) -
 
   rec = read(path)
   if rec.run is None:
-    raise ValueError(f"{path!r} is not a warpevo run log ({rec.truncated})")
+    raise ValueError(f"{path!r} is not a readable warpevo run log ({rec.truncated})")
   policy = best_policy(rec)
   if policy is None:
     raise ValueError(f"{path!r} holds no post-evaluated policy yet")

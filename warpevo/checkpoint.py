@@ -28,6 +28,7 @@ def to_message(rep: Replication) -> dict:
     "steps": rep.steps,
     "training": rep.training,
     "post_evaluations": rep.post_evaluations,
+    "failed_in_a_row": rep.failed_in_a_row,
     "wall_time": rep.wall_time,
     "theta": encode(rep.es.theta),
     "adam_m": encode(rep.es.m),
@@ -47,6 +48,7 @@ def restore(rep: Replication, msg: dict) -> None:
   nparam, nobs = rep.es.theta.size, rep.norm.total.size
   rep.generation, rep.steps, rep.training = msg["generation"], msg["steps"], msg["training"]
   rep.post_evaluations, rep.wall_time = msg["post_evaluations"], msg["wall_time"]
+  rep.failed_in_a_row = msg.get("failed_in_a_row", 0)  # absent before log schema v3
   rep.started = time.perf_counter() - rep.wall_time
   rep.es = ESState(decode(msg["theta"], (nparam,)), decode(msg["adam_m"], (nparam,)), decode(msg["adam_v"], (nparam,)), msg["adam_t"])
   rep.norm.total, rep.norm.total_sq, rep.norm.count = decode(msg["norm_sum"], (nobs,)), decode(msg["norm_sumsq"], (nobs,)), msg["norm_count"]

@@ -160,6 +160,10 @@ class Config:
   """Stop at the first generation boundary past this many live episode steps (per replication)."""
   max_generations: int | None = None
   """Also stop after this many generations."""
+  max_failed_generations: int = 10
+  """A generation in which every training episode failed (non-finite state or overflowed buffers: exploded
+  physics) takes no ES step and is counted (``es_step`` false in the log); this many in a row in one
+  replication stop the run (checkpointed, exit 1): its parameters or physics settings are broken."""
   wall_limit: float | None = None
   """Seconds of training (from the first generation's start, after building the batch) after which no
   replication starts another generation: the running ones finish,
@@ -242,6 +246,7 @@ def validate(cfg: Config) -> None:
     "rollout.streams": cfg.rollout.streams,
     "replications": cfg.replications,
     "checkpoint_every": cfg.checkpoint_every,
+    "max_failed_generations": cfg.max_failed_generations,
     "budget_steps": cfg.budget_steps,
   }
   for key, value in positive.items():

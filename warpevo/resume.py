@@ -31,6 +31,7 @@ RESUMABLE = {
   "together",
   "budget_steps",
   "max_generations",
+  "max_failed_generations",
   "wall_limit",
   "resume",
   "resume_force",

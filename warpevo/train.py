@@ -151,6 +151,10 @@ def run(cfg: Config, out_dir: str, records: dict | None = None, job: int = 0) ->
   return j.finish()
 
 
+class TrainingFailed(RuntimeError):
+  """A run stopped because its episodes kept failing; its message is the one line shown (exit 1)."""
+
+
 class Job:
   """One run in training: its runner (trainers), logs, checkpoints and progress line. ``ready`` builds its
   batch, ``drive`` advances it, ``finish`` writes its ending."""
@@ -162,7 +166,8 @@ class Job:
 
     validate(cfg)
     self.cfg, self.out_dir, self.job, self.label, self.resumed = cfg, out_dir, job, label, records is not None
-    self.stop_reason: str | None = None  # why it drains, once it does: the wall limit or a signal
+    self.stop_reason: str | None = None  # why it drains, once it does: the wall limit, a signal or a failure
+    self.failure: str | None = None  # a replication's generations failed max_failed_generations times in a row
     self.device = device = resolve(cfg.device, job)
     os.makedirs(out_dir, exist_ok=True)
     if records is not None and os.path.exists(os.path.join(out_dir, "summary.json")):
@@ -240,6 +245,11 @@ class Job:
       self.stop(f"wall_limit={cfg.wall_limit} s reached")
     for rep, stats in done:
       self.latest[rep.seed] = (rep, stats)
+      if stats["failed_in_a_row"] >= cfg.max_failed_generations and self.failure is None:
+        self.failure = (
+          f"seed {rep.seed}: no candidate's episodes ran without failing (non-finite or overflowed physics) in {stats['failed_in_a_row']} generations in a row"
+        )
+        self.stop(f"stopped: {self.failure}")
       log = self.logs[rep.seed]
       log.write("/generation", stats)
       if rep.generation % cfg.checkpoint_every == 0 or not rep.training:
@@ -258,7 +268,10 @@ class Job:
     limit or a signal, checkpoints and no summary (see _stop_unfinished). Returns the replications' summaries."""
     cfg, out_dir, runner, logs = self.cfg, self.out_dir, self.runner, self.logs
     if self.stop_reason is not None and any(rep.active for rep in runner.reps):
-      return _stop_unfinished(runner.reps, logs, self.checkpointed, self.stop_reason, cfg.quiet, out_dir)
+      summaries = _stop_unfinished(runner.reps, logs, self.checkpointed, self.stop_reason, cfg.quiet, out_dir)
+      if self.failure is not None:
+        raise TrainingFailed(f"{self.failure}; checkpointed: see the log's reasons, fix the physics or parameters and continue with resume={out_dir}")
+      return summaries
     episodes = runner.best_episodes()
     start_ns = time.time_ns()
     for rep in runner.reps:
@@ -415,9 +428,9 @@ def _app(dcfg: DictConfig) -> None:
       run(todo, out_dir, records, job)
   except Exception as e:
     if hc.mode != RunMode.MULTIRUN:
-      if isinstance(e, ValueError):
+      if isinstance(e, (ValueError, TrainingFailed)):
         print(f"warpevo-train: error: {e}", file=sys.stderr)
-        raise SystemExit(2) from None
+        raise SystemExit(2 if isinstance(e, ValueError) else 1) from None
       raise
     # One job's failure must not cost the others their results: note it in its dir and go on.
     _note_failure(error_file, hc.job.num, " ".join(hc.overrides.task), e)

@@ -105,6 +105,7 @@ class Replication:
     self.training = True  # still evolving
     self.pending: Pending | None = None
     self.post_evaluations = 0
+    self.failed_in_a_row = 0  # generations in a row in which every training episode failed
     self.best = Record()
     self.best_post = Record()
     self.started = time.perf_counter()
@@ -288,10 +289,13 @@ class Trainer:
     fitness = rep.strategy.fitness(ep_returns)
     cand = fitness[:-1]
     centroid_f = fitness[-1]
-    utility = shaping.utilities(cand, ep_returns[:-1], p.behaviours[:-1], rep.cfg.es.rank_within)
-    rep.es = openai.tell(rep.es, p.eps, utility, rep.cfg.es)
-    collected = self.x["collect"][lo:mid].astype(bool)
-    rep.norm.add(res.obs_sum[lo:mid][collected].sum(0), res.obs_sumsq[lo:mid][collected].sum(0), res.obs_count[lo:mid][collected].sum())
+    es_step = bool(np.isfinite(cand).any())  # no candidate with a finite fitness (failed episodes): nothing to rank
+    rep.failed_in_a_row = 0 if es_step else rep.failed_in_a_row + 1
+    if es_step:
+      utility = shaping.utilities(cand, ep_returns[:-1], p.behaviours[:-1], rep.cfg.es.rank_within)
+      rep.es = openai.tell(rep.es, p.eps, utility, rep.cfg.es)
+      collected = self.x["collect"][lo:mid].astype(bool)
+      rep.norm.add(res.obs_sum[lo:mid][collected].sum(0), res.obs_sumsq[lo:mid][collected].sum(0), res.obs_count[lo:mid][collected].sum())
     rep.generation += 1
     best_i = int(np.nanargmax(cand)) if np.isfinite(cand).any() else 0
     best_f = cand[best_i]
@@ -324,6 +328,8 @@ class Trainer:
       "length_mean": float(res.lengths[lo:mid].mean()),
       "reasons": {name: int(np.sum(reasons == i)) for i, name in enumerate(REASONS) if i > 0},
       "failed": int(res.failed[lo:mid].sum()),
+      "es_step": es_step,
+      "failed_in_a_row": rep.failed_in_a_row,
       "ls_limit": int(res.ls_limit[lo:mid].sum()),
       "wall": {"generation": rep.wall_time - previous, "rollout": wall_rollout, "es": time.perf_counter() - t0, "total": rep.wall_time},
     }

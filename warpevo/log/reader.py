@@ -75,7 +75,30 @@ _SLOTS = {"/run": "run", "/summary": "summary"}
 _LISTS = {"/generation": "generations", "/checkpoint": "checkpoints", "/rollout": "rollouts"}
 
 
+class Unreadable(Exception):
+  """A message this warpevo cannot read: reading stops before it, with its reason as ``truncated``."""
+
+
+def _decode(topic: str, schema, data: bytes, n: int):
+  """Message n of ``topic`` decoded and checked against its schema; Unreadable saying why not."""
+  if topic == schemas.FOXGLOVE_TOPIC:
+    return json.loads(data)
+  problem = schemas.schema_problem(topic, schema.name) if schema is not None else f"channel {topic} has no schema"
+  if problem:
+    raise Unreadable(problem)
+  try:
+    decoded = json.loads(data)
+  except ValueError:
+    raise Unreadable(f"{topic} message {n} is not JSON") from None
+  problem = schemas.message_problem(topic, decoded)
+  if problem:
+    raise Unreadable(f"{topic} message {n} is malformed: {problem}")
+  return decoded
+
+
 def read(path: str) -> RunRecord:
+  """The log's messages up to its end, or up to the first that cannot be read (``truncated`` says why:
+  a cut file, not MCAP, another or newer schema, a malformed message); never raises on its content."""
   rec = RunRecord(path=path)
   with open(path, "rb") as f:
     reader = NonSeekingReader(f, validate_crcs=True)
@@ -87,12 +110,14 @@ def read(path: str) -> RunRecord:
           rec.schemas[topic] = schema.name
         if topic not in schemas.CHANNELS and topic != schemas.FOXGLOVE_TOPIC:
           continue
-        data = json.loads(message.data)
+        data = _decode(topic, schema, message.data, rec.counts[topic])
         rec.messages.append((topic, message.log_time, data))
         if topic in _SLOTS:
           setattr(rec, _SLOTS[topic], data)
         elif topic in _LISTS:
           getattr(rec, _LISTS[topic]).append(data)
+    except Unreadable as e:
+      rec.truncated = str(e)
     except InvalidMagic:
       rec.truncated = "not an MCAP file: bad magic bytes"
     except (EndOfFile, struct.error):  # a cut file ends inside a record

@@ -8,7 +8,7 @@ from __future__ import annotations
 
 import json
 
-SCHEMA_VERSION = 2
+SCHEMA_VERSION = 3
 
 _ARRAY = {
   "type": "object",
@@ -24,6 +24,7 @@ _NUMBER = {"type": ["number", "null"]}
 CHANNELS: dict[str, dict] = {
   "/run": {
     "name": "Run",
+    "required": ["config", "versions", "seed", "nparam", "nobs"],
     "description": "Once at start: the fully resolved config, versions and this replication's identity.",
     "properties": {
       "config": {"type": "object", "description": "the resolved config (conf/ + overrides)"},
@@ -37,6 +38,7 @@ CHANNELS: dict[str, dict] = {
   },
   "/generation": {
     "name": "Generation",
+    "required": ["generation", "steps", "fitness_best", "post_fitness", "best_post_fitness", "returns_by_behaviour", "reasons", "failed", "wall"],
     "description": "Per generation: fitness statistics, returns, terms, lengths, terminations, timings.",
     "properties": {
       "generation": {"type": "integer", "description": "generations completed, counting this one"},
@@ -56,6 +58,8 @@ CHANNELS: dict[str, dict] = {
       "length_mean": _NUMBER,
       "reasons": {"type": "object", "description": "training episodes by termination reason"},
       "failed": {"type": "integer", "description": "episodes with non-finite state or a buffer overflow"},
+      "es_step": {"type": "boolean", "description": "whether the ES stepped: false when every training episode failed; v3"},
+      "failed_in_a_row": {"type": "integer", "description": "generations in a row, up to this one, with no ES step; v3"},
       "ls_limit": {
         "type": "integer",
         "description": "episodes in which the solver's line search hit physics.ls_iterations at least once (absent in older logs)",
@@ -68,12 +72,29 @@ CHANNELS: dict[str, dict] = {
   },
   "/checkpoint": {
     "name": "Checkpoint",
+    "required": [
+      "generation",
+      "steps",
+      "training",
+      "post_evaluations",
+      "theta",
+      "adam_m",
+      "adam_v",
+      "adam_t",
+      "norm_sum",
+      "norm_sumsq",
+      "norm_count",
+      "rng",
+      "pending",
+      "best",
+    ],
     "description": "Everything needed to continue: ES state, normaliser, RNG state, best records.",
     "properties": {
       "generation": {"type": "integer"},
       "steps": {"type": "integer"},
       "training": {"type": "boolean", "description": "still evolving (false once the budget is spent)"},
       "post_evaluations": {"type": "integer"},
+      "failed_in_a_row": {"type": "integer", "description": "generations in a row with no ES step (every episode failed); v3"},
       "wall_time": {"type": "number"},
       "theta": _ARRAY,
       "adam_m": _ARRAY,
@@ -89,6 +110,7 @@ CHANNELS: dict[str, dict] = {
   },
   "/rollout": {
     "name": "Rollout",
+    "required": ["behaviour", "return", "length", "dt", "torso"],
     "description": "At the end, per behaviour: the best policy's episode, step by step (also shown in Foxglove through /foxglove/transforms).",
     "properties": {
       "behaviour": {"type": "integer", "description": "commanded behaviour, 1 or 2"},
@@ -104,6 +126,7 @@ CHANNELS: dict[str, dict] = {
   },
   "/summary": {
     "name": "Summary",
+    "required": ["seed", "best_fitness", "best_post_fitness", "steps", "generations"],
     "description": "At the end: the replication's results.",
     "properties": {
       "seed": {"type": "integer"},
@@ -125,6 +148,46 @@ def schema_name(topic: str) -> str:
   return f"warpevo.{CHANNELS[topic]['name']}/v{SCHEMA_VERSION}"
 
 
+def schema_problem(topic: str, name: str) -> str | None:
+  """Why a log's schema ``name`` for ``topic`` cannot be read by this warpevo, or None: another schema
+  than warpevo's, or a newer version of it (older versions read: their later keys read as absent)."""
+  prefix = f"warpevo.{CHANNELS[topic]['name']}/v"
+  version = name[len(prefix) :]
+  if not name.startswith(prefix) or not version.isdigit():
+    return f"channel {topic} has schema {name!r}, not {schema_name(topic)!r}"
+  if int(version) > SCHEMA_VERSION:
+    return f"written by a newer warpevo (log schema v{version}; this one reads up to v{SCHEMA_VERSION}): upgrade warpevo to read it"
+  return None
+
+
+_JSON_TYPES = {"integer": int, "number": (int, float), "string": str, "boolean": bool, "object": dict, "array": list, "null": type(None)}
+
+
+def _fits(value, spec: dict) -> bool:
+  if "oneOf" in spec:
+    return any(_fits(value, s) for s in spec["oneOf"])
+  types = spec.get("type")
+  if types is None:
+    return True
+  types = [types] if isinstance(types, str) else types
+  return any(isinstance(value, _JSON_TYPES[t]) and not (isinstance(value, bool) and t in ("integer", "number")) for t in types)
+
+
+def message_problem(topic: str, data) -> str | None:
+  """Why a decoded message does not fit its channel's schema (a required key missing, a value of the
+  wrong JSON type), or None."""
+  c = CHANNELS[topic]
+  if not isinstance(data, dict):
+    return f"a JSON {type(data).__name__}, not an object"
+  missing = [k for k in c["required"] if k not in data]
+  if missing:
+    return f"no {missing[0]!r}"
+  for key, spec in c["properties"].items():
+    if key in data and not _fits(data[key], spec):
+      return f"{key!r} is {data[key]!r:.40}, not of type {spec.get('type', 'object')}"
+  return None
+
+
 def schema_bytes(topic: str) -> bytes:
   c = CHANNELS[topic]
   return json.dumps(
@@ -134,6 +197,7 @@ def schema_bytes(topic: str) -> bytes:
       "description": c["description"],
       "type": "object",
       "properties": c["properties"],
+      "required": c["required"],
     }
   ).encode()
 
