@@ -499,3 +499,35 @@ def test_behaviour_matrix_of_a_hand_built_policy():
   same = behaviour_matrix(np.array([[10.0, 4.0]] * 4), np.array([0, 0, 1, 1]), weights)
   assert differentiation(same) == 0.0
   assert separation(np.array([[1.0, 0.0], [0.0, 2.0]])) == 1.0 and separation(np.array([[1.0, 1.0]])) == 0.0
+
+
+def test_logs_and_summaries_reach_the_disk_before_they_are_renamed(runs, tmp_path, monkeypatch):
+  """A continued log and summary.json are fsynced under their temporary names, then renamed, then their
+  directory's entry is fsynced: a crash leaves the old file or the whole new one."""
+  import os
+
+  from warpevo import files
+  from warpevo.log.writer import continue_log
+
+  events = []
+  fsync, replace = os.fsync, os.replace
+
+  def spy_fsync(fd):
+    events.append(("fsync", os.readlink(f"/proc/self/fd/{fd}")))
+    fsync(fd)
+
+  def spy_replace(a, b):
+    events.append(("replace", str(a), str(b)))
+    replace(a, b)
+
+  monkeypatch.setattr(os, "fsync", spy_fsync)
+  monkeypatch.setattr(os, "replace", spy_replace)
+  log, summary = tmp_path / "seed_1.mcap", tmp_path / "summary.json"
+  continue_log(str(log), read(str(runs / "paired" / "seed_1.mcap")).messages, 2).close()
+  files.write_text(str(summary), "{}")
+  for path in (str(log), str(summary)):
+    tmp = path + (".resume" if path.endswith(".mcap") else ".tmp")
+    renamed = events.index(("replace", tmp, path))
+    assert ("fsync", tmp) in events[:renamed] and ("fsync", str(tmp_path)) in events[renamed:]
+  assert events[-1] == ("fsync", str(tmp_path)) and summary.read_text() == "{}"
+  assert read(str(log)).checkpoints[-1]["generation"] == 2

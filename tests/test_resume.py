@@ -253,3 +253,72 @@ def test_a_stop_after_a_replication_is_done_resumes_it_done(tmp_path):
   for a, b in zip(want, got):
     a.pop("wall_time"), b.pop("wall_time")
   assert want == got
+
+
+def _train(monkeypatch, *args):
+  """warpevo-train in this process; its exit code (0 when it returns)."""
+  from warpevo import train
+
+  monkeypatch.setattr(sys, "argv", ["warpevo-train", *args])
+  try:
+    train.main()
+  except SystemExit as e:
+    return e.code
+  return 0
+
+
+def _errors(err):
+  return [ln for ln in err.splitlines() if ln.strip() and "CUDA" not in ln]
+
+
+def test_a_full_disk_stops_with_one_line_and_resume_ends_identical(uninterrupted, tmp_path, monkeypatch, capsys):
+  """ENOSPC at a checkpoint's fsync: one line naming the file and how to go on, exit 1; resumed once the
+  disk has room, the run ends as the uninterrupted one."""
+  import errno
+
+  from warpevo.log.writer import RunLog
+
+  d = tmp_path / "full"
+  real, synced = RunLog.flush, []
+
+  def flush(self, sync=False):
+    if sync:
+      synced.append(self.path)
+      if len(synced) == 5:  # generation 3's checkpoint of the first replication
+        raise OSError(errno.ENOSPC, os.strerror(errno.ENOSPC), self.path)
+    real(self, sync)
+
+  with monkeypatch.context() as m:
+    m.setattr(RunLog, "flush", flush)
+    assert _train(m, *ARGS, f"hydra.run.dir={d}") == 1
+  line = f"warpevo-train: error: No space left on device ({synced[-1]}); its checkpoints are kept: continue with resume={d}"
+  assert _errors(capsys.readouterr().err) == [line]
+  assert min(r.checkpoints[-1]["generation"] for r in resume.load(str(d)).values()) == 2 and not (d / "summary.json").exists()
+  assert _train(monkeypatch, f"resume={d}") == 0
+  assert final(uninterrupted) == final(d)
+
+
+def test_a_read_only_dir_on_resume_changes_nothing_and_stays_resumable(uninterrupted, tmp_path, monkeypatch, capsys):
+  """EROFS on the first log resume writes: one line, exit 1, the logs as they were (no temporary file
+  left); resumed once writable, the run ends as the uninterrupted one."""
+  import errno
+
+  from warpevo.log import writer
+
+  d = tmp_path / "ro"
+  assert _train(monkeypatch, *ARGS, "wall_limit=1e-9", f"hydra.run.dir={d}") == 0
+  before = {p.name: p.read_bytes() for p in sorted(d.iterdir()) if p.is_file() and not p.name.endswith(".log")}
+  real = writer.RunLog.__init__
+
+  def read_only(self, path):
+    raise OSError(errno.EROFS, os.strerror(errno.EROFS), path)
+
+  with monkeypatch.context() as m:
+    m.setattr(writer.RunLog, "__init__", read_only)
+    assert _train(m, f"resume={d}", "wall_limit=null") == 1
+  err = _errors(capsys.readouterr().err)
+  assert err == [f"warpevo-train: error: Read-only file system ({d / 'seed_1.mcap.resume'}); its checkpoints are kept: continue with resume={d}"]
+  assert {p.name: p.read_bytes() for p in sorted(d.iterdir()) if p.is_file() and not p.name.endswith(".log")} == before
+  assert writer.RunLog.__init__ is real
+  assert _train(monkeypatch, f"resume={d}", "wall_limit=null") == 0
+  assert final(uninterrupted) == final(d)

@@ -5,7 +5,7 @@ it; tests/test_bad_input.py runs every case). ``{dir}`` stands for a scratch dir
 a file that is not MCAP, ``{dir}/cut.mcap`` a log cut after its first bytes."""
 
 ES_KEYS = "es.beta1, es.beta2, es.epsilon, es.lr, es.lr_decay, es.name, es.normalizer_all, es.normalizer_fraction, es.normalizer_var_floor, es.pairs, es.rank_within, es.sigma, es.weight_decay"
-TOP_KEYS = "auto_resume, budget_steps, checkpoint_every, device, env, es, experiment, max_generations, network, physics, quiet, replications, resume, resume_force, rollout, seed, strategy, together, wall_limit"
+TOP_KEYS = "auto_resume, budget_steps, checkpoint_every, device, env, es, experiment, max_failed_generations, max_generations, network, physics, quiet, replications, resume, resume_force, rollout, seed, strategy, together, wall_limit"
 
 # (program, arguments, the error line after "<program>: error: ")
 CASES: list[tuple[str, list[str], str]] = [
@@ -56,6 +56,7 @@ CASES: list[tuple[str, list[str], str]] = [
   ),
   ("warpevo-train", ["es.weight_decay=-1"], "es.weight_decay=-1.0 must be >= 0"),
   ("warpevo-train", ["checkpoint_every=0"], "checkpoint_every=0 must be > 0"),
+  ("warpevo-train", ["max_failed_generations=0"], "max_failed_generations=0 must be > 0"),
   ("warpevo-train", ["device=tpu"], "unknown device 'tpu'; valid choices: auto, cpu, cuda:N, per_job"),
   ("warpevo-train", ["hydra.run.dir=/proc/warpevo"], "hydra.run.dir='/proc/warpevo' cannot be created: /proc is not writable (No such file or directory)"),
   ("warpevo-train", ["resume=/nonexistent"], "resume='/nonexistent': no such directory"),

@@ -22,7 +22,7 @@ from pathlib import Path
 from mcap.exceptions import EndOfFile
 from mcap.reader import NonSeekingReader
 
-from . import resume
+from . import files, resume
 from .log.reader import RunRecord
 from .log.writer import RunLog, kept_on_resume
 
@@ -87,7 +87,7 @@ def compact(run_dir: str) -> list[tuple[str, int, int]]:
   sizes = []
   for rec in records.values():
     before = os.path.getsize(rec.path)
-    os.replace(_rewrite(rec.path, rec.messages, metadata(rec.path)), rec.path)
+    files.replace(_rewrite(rec.path, rec.messages, metadata(rec.path)), rec.path)
     sizes.append((rec.path, before, os.path.getsize(rec.path)))
   return sizes
 
@@ -121,11 +121,11 @@ def merge(segment_dir: str, run_dir: str) -> list[str]:
     before = [m for m in kept_on_resume(full.messages, segment.checkpoints[0]["generation"]) if m[0] != "/run"]
     written.append(_rewrite(full.path, [run, *before, *messages[opened + 1 :]], metadata(segment.path)))
   for tmp in written:
-    os.replace(tmp, tmp.removesuffix(".tmp"))
+    files.replace(tmp, tmp.removesuffix(".tmp"))
   summary = Path(segment_dir) / SUMMARY
   if summary.exists():
     shutil.copy2(summary, Path(run_dir) / (SUMMARY + ".tmp"))
-    os.replace(Path(run_dir) / (SUMMARY + ".tmp"), Path(run_dir) / SUMMARY)
+    files.replace(str(Path(run_dir) / (SUMMARY + ".tmp")), str(Path(run_dir) / SUMMARY))
   elif written:
     (Path(run_dir) / SUMMARY).unlink(missing_ok=True)  # extended there and not finished yet
   return [w.removesuffix(".tmp") for w in written]

@@ -41,6 +41,21 @@ def refusal(run_dir: str, state: str) -> str:
   return f"{run_dir!r} holds an unfinished run; continue it with resume={run_dir}, or choose a new directory"
 
 
+def how_to_go_on(run_dir: str) -> str:
+  """What to do with ``run_dir`` after its run stopped on an error (a full disk), by what it holds."""
+  try:
+    state = holds(run_dir)
+  except OSError:  # unreadable now; its checkpoints may still be there
+    state = UNFINISHED
+  if state == NOTHING:
+    return "nothing was written: run it again once the directory can be written"
+  if state == UNTRAINED:
+    return "nothing was checkpointed yet: start it again with auto_resume=true"
+  if state == FINISHED:
+    return "the run had finished"
+  return f"its checkpoints are kept: continue with resume={run_dir}"
+
+
 def finished_note(run_dir: str) -> str:
   return f"{run_dir!r} holds a finished run (summary.json): nothing to do (to extend it: resume={run_dir} budget_steps=...)"
 

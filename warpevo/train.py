@@ -6,6 +6,7 @@ Writes into the run directory one MCAP log per replication (``seed_<seed>.mcap``
 
 from __future__ import annotations
 
+import contextlib
 import json
 import os
 import platform
@@ -20,7 +21,7 @@ from hydra.experimental.callback import Callback
 from hydra.types import RunMode
 from omegaconf import DictConfig
 
-from . import checkpoint, rundir
+from . import checkpoint, files, rundir
 from .cli import CONF_DIR, check_overrides
 from .config import Config, done_fraction, register, to_config, to_dict, validate
 from .log.arrays import encode
@@ -146,13 +147,18 @@ def run(cfg: Config, out_dir: str, records: dict | None = None, job: int = 0) ->
   """Trains cfg.replications replications into out_dir; returns their summaries. With ``records`` (the
   run's logs by seed, see warpevo.resume), continues each replication from its last checkpoint."""
   j = Job(cfg, out_dir, records, job)
-  j.ready()
-  drive([j])
-  return j.finish()
+  try:
+    j.ready()
+    drive([j])
+    return j.finish()
+  except OSError:
+    j.abandon()
+    raise
 
 
 class TrainingFailed(RuntimeError):
-  """A run stopped because its episodes kept failing; its message is the one line shown (exit 1)."""
+  """A run stopped short of its end for a reason its user can fix — episodes that keep failing, a disk that
+  is full or read-only — with its run dir left to continue from; its message is the one line shown (exit 1)."""
 
 
 class Job:
@@ -174,11 +180,28 @@ class Job:
       os.remove(os.path.join(out_dir, "summary.json"))  # an extended run: its old summary no longer holds
     self.started = time.perf_counter()
     self.runner = runner = Runner(cfg, device) if runner is None else runner
-    trainer = runner.trainers[0]  # for what all trainers share: model, network, env
-    info = self.info = versions(device)
+    self.info = versions(device)
     self.logs: dict[int, RunLog] = {}
+    try:
+      self._open_logs(records)
+    except OSError:
+      self.abandon()
+      raise
+    # Replications keep their own pace, so a step completes the generations of some of them: one progress
+    # line each time the slowest replication still training completes one, from every replication's latest.
+    self.latest: dict[int, tuple] = {}
+    self.shown: float = 0.0
+    self.checkpointed = {rep.seed: _progress_mark(rep) if rep.generation > 0 else (-1, -1) for rep in runner.reps}
+    self.frac0 = {r.seed: done_fraction(r.steps, r.generation, cfg.budget_steps, cfg.max_generations) for r in runner.reps}
+    self.training_started = 0.0  # set by ready
+
+  def _open_logs(self, records: dict | None) -> None:
+    """A new log for each fresh replication (and each stopped before its first checkpoint); the others
+    restored from their last checkpoint, their logs continued from it."""
+    cfg, out_dir, info = self.cfg, self.out_dir, self.info
+    trainer = self.runner.trainers[0]  # for what all trainers share: model, network, env
     logs = self.logs
-    for rep in runner.reps:
+    for rep in self.runner.reps:
       path = os.path.join(out_dir, f"seed_{rep.seed}.mcap")
       rec = records.get(rep.seed) if records is not None else None
       if rec is None or not rec.checkpoints:  # a fresh replication, or one stopped before its first checkpoint
@@ -202,13 +225,11 @@ class Job:
         logs[rep.seed].metadata("warpevo.resume", {"from_generation": rep.generation, "budget_steps": cfg.budget_steps, "max_generations": cfg.max_generations})
       logs[rep.seed].metadata("warpevo", info)
       logs[rep.seed].flush()
-    # Replications keep their own pace, so a step completes the generations of some of them: one progress
-    # line each time the slowest replication still training completes one, from every replication's latest.
-    self.latest: dict[int, tuple] = {}
-    self.shown: float = 0.0
-    self.checkpointed = {rep.seed: _progress_mark(rep) if rep.generation > 0 else (-1, -1) for rep in runner.reps}
-    self.frac0 = {r.seed: done_fraction(r.steps, r.generation, cfg.budget_steps, cfg.max_generations) for r in runner.reps}
-    self.training_started = 0.0  # set by ready
+
+  def abandon(self) -> None:
+    """Closes its logs as a kill would leave them, after a write failed: what was flushed stays readable."""
+    for log in self.logs.values():
+      log.abandon()
 
   def ready(self) -> None:
     """Builds its batches — after every run that shares them has restored its replications, so that those
@@ -252,10 +273,11 @@ class Job:
         self.stop(f"stopped: {self.failure}")
       log = self.logs[rep.seed]
       log.write("/generation", stats)
-      if rep.generation % cfg.checkpoint_every == 0 or not rep.training:
+      due = rep.generation % cfg.checkpoint_every == 0 or not rep.training
+      if due:
         log.write("/checkpoint", checkpoint.to_message(rep))
         self.checkpointed[rep.seed] = _progress_mark(rep)
-      log.flush()
+      log.flush(sync=due)
     slowest = min((r.generation for r in reps if r.training), default=None)
     if done and not cfg.quiet and (slowest is None or slowest > self.shown):
       latest = list(self.latest.values())
@@ -284,10 +306,8 @@ class Job:
       logs[rep.seed].write("/summary", s | {f"best_post_{k}": bp.get(k) for k in ("theta", "norm_mean", "norm_std")})
       logs[rep.seed].close()
       summaries.append(s)
-    tmp = os.path.join(out_dir, "summary.json.tmp")
-    with open(tmp, "w") as f:
-      json.dump({"replications": summaries, "wall_time": time.perf_counter() - self.started, "device": self.info["device_name"]}, f, indent=2)
-    os.replace(tmp, os.path.join(out_dir, "summary.json"))
+    summary = {"replications": summaries, "wall_time": time.perf_counter() - self.started, "device": self.info["device_name"]}
+    files.write_text(os.path.join(out_dir, "summary.json"), json.dumps(summary, indent=2))
     if not cfg.quiet:
       for s in summaries:
         print(
@@ -392,11 +412,11 @@ def _app(dcfg: DictConfig) -> None:
     print(f"warpevo-train: job {hc.job.num} ({' '.join(hc.overrides.task)}) not started: {STOP.name} received", file=sys.stderr, flush=True)
     return
   error_file = Path(hc.runtime.output_dir, "error.txt")
-  error_file.unlink(missing_ok=True)  # from an earlier sweep into the same dir
+  out_dir, job = hc.runtime.output_dir, hc.job.num if hc.mode == RunMode.MULTIRUN else 0
   try:
     from . import resume
 
-    out_dir, job = hc.runtime.output_dir, hc.job.num if hc.mode == RunMode.MULTIRUN else 0
+    error_file.unlink(missing_ok=True)  # from an earlier sweep into the same dir
     records = None
     state = rundir.NOTHING if cfg.resume else rundir.holds(out_dir)
     if cfg.resume:
@@ -427,6 +447,8 @@ def _app(dcfg: DictConfig) -> None:
     else:
       run(todo, out_dir, records, job)
   except Exception as e:
+    if isinstance(e, OSError):  # a full or read-only disk: what was checkpointed stays
+      e = TrainingFailed(f"{e.strerror or e} ({e.filename or out_dir}); {rundir.how_to_go_on(out_dir)}")
     if hc.mode != RunMode.MULTIRUN:
       if isinstance(e, (ValueError, TrainingFailed)):
         print(f"warpevo-train: error: {e}", file=sys.stderr)
@@ -439,7 +461,8 @@ def _app(dcfg: DictConfig) -> None:
 def _note_failure(error_file: Path, job: int, name: str, e: Exception) -> str:
   """Writes a failed sweep job's one-line error into its dir's error.txt and says so; returns the line."""
   line = f"{type(e).__name__}: {e}".splitlines()[0]
-  error_file.write_text(line + "\n")
+  with contextlib.suppress(OSError):  # a full disk: the line still reaches the terminal
+    error_file.write_text(line + "\n")
   print(f"warpevo-train: job {job} ({name}) failed: {line}", file=sys.stderr)
   return line
 

@@ -160,7 +160,15 @@ def schema_problem(topic: str, name: str) -> str | None:
   return None
 
 
-_JSON_TYPES = {"integer": int, "number": (int, float), "string": str, "boolean": bool, "object": dict, "array": list, "null": type(None)}
+_JSON_TYPES: dict[str, type | tuple[type, ...]] = {
+  "integer": int,
+  "number": (int, float),
+  "string": str,
+  "boolean": bool,
+  "object": dict,
+  "array": list,
+  "null": type(None),
+}
 
 
 def _fits(value, spec: dict) -> bool:

@@ -1,8 +1,10 @@
 """Writes one replication's MCAP log, crash-safe: zstd chunks, flushed (chunk closed, stream flushed)
-after every generation, so a killed run keeps all but the generation in progress."""
+after every generation and fsynced at every checkpoint, so a killed run keeps all but the generation in
+progress and a machine that loses power keeps every checkpoint."""
 
 from __future__ import annotations
 
+import contextlib
 import json
 import math
 import os
@@ -11,6 +13,7 @@ import time
 import numpy as np
 from mcap.writer import CompressionType, Writer
 
+from .. import files
 from . import schemas
 
 
@@ -50,12 +53,23 @@ class RunLog:
     self._writer.add_message(self._channels[topic], log_time=now, publish_time=now, data=json.dumps(_clean(message)).encode(), sequence=self._sequence)
     self._sequence += 1
 
-  def flush(self) -> None:
+  def flush(self, sync: bool = False) -> None:
+    """Closes the chunk in progress and hands it to the OS; with ``sync``, also to the disk (fsync)."""
     self._writer.flush()
+    if sync:
+      os.fsync(self._file.fileno())
 
   def close(self) -> None:
     self._writer.finish()
+    self._file.flush()
+    os.fsync(self._file.fileno())
     self._file.close()
+
+  def abandon(self) -> None:
+    """Closes the file as a kill would leave it, after a write failed (a full disk): what was flushed
+    stays readable; nothing more is attempted."""
+    with contextlib.suppress(OSError):
+      self._file.close()
 
 
 KEPT_ON_RESUME = ("/run", "/generation", "/checkpoint")
@@ -70,13 +84,20 @@ def kept_on_resume(messages: list[tuple[str, int, dict]], generation: int) -> li
 
 def continue_log(path: str, messages: list[tuple[str, int, dict]], generation: int) -> RunLog:
   """A log that continues ``path`` from the end of ``generation``: its /run message and the /generation and
-  /checkpoint messages up to that generation are copied (log times kept) into a new file that then replaces
-  the old one, so no generation is logged twice. Until the replacement the old file stays as it was."""
+    /checkpoint messages up to that generation are copied (log times kept) into a new file that then replaces
+    the old one, so no generation is logged twice. Until the replacement the old file stays as it was; a failed
+  write (a full disk) leaves it so and removes the new one."""
   tmp = path + ".resume"
   log = RunLog(tmp)
-  for topic, log_time, data in kept_on_resume(messages, generation):
-    log.write(topic, data, log_time=log_time)
-  log.flush()
-  os.replace(tmp, path)
+  try:
+    for topic, log_time, data in kept_on_resume(messages, generation):
+      log.write(topic, data, log_time=log_time)
+    log.flush(sync=True)
+    files.replace(tmp, path)
+  except OSError:
+    log.abandon()
+    with contextlib.suppress(OSError):
+      os.remove(tmp)
+    raise
   log.path = path
   return log
