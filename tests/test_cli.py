@@ -181,7 +181,7 @@ def test_together_notes_a_failed_job_and_finishes_the_others(tmp_path, monkeypat
       self.trainers[0].drained = True
 
   class FakeJob:
-    def __init__(self, cfg, out_dir, records, job, label, runner):
+    def __init__(self, cfg, out_dir, records, job, label, runner, log_name):
       if job == 3:
         raise ValueError("cannot build")
       self.job, self.runner, self.finished = job, runner, False
@@ -213,7 +213,9 @@ def test_together_notes_a_failed_job_and_finishes_the_others(tmp_path, monkeypat
   monkeypatch.setattr(train, "FAILED_JOBS", [])
   for n in range(6):
     (tmp_path / str(n)).mkdir()
-  monkeypatch.setattr(train, "TOGETHER", [(None, "cpu", str(tmp_path / str(n)), None, n, tmp_path / str(n) / "error.txt", f"seed={n}") for n in range(6)])
+  monkeypatch.setattr(
+    train, "TOGETHER", [(None, "cpu", str(tmp_path / str(n)), None, n, tmp_path / str(n) / "error.txt", f"seed={n}", "train") for n in range(6)]
+  )
   train._run_together()
   errors = {
     0: "RuntimeError: job 0 broke",
@@ -232,3 +234,36 @@ def test_together_notes_a_failed_job_and_finishes_the_others(tmp_path, monkeypat
   assert train.FAILED_JOBS == [f"job {n} ({tmp_path / str(n)}): {errors[n]}" for n in (3, 5, 4, 0, 2)]
   assert "warpevo-train: job 0 (seed=0) failed: RuntimeError: job 0 broke" in capsys.readouterr().err
   assert train.TOGETHER == []
+
+
+def test_messages_and_progress_also_go_to_the_run_dirs_log_file(tmp_path, monkeypatch, capsys):
+  """The run dir's job log (``<hydra.job.name>.log``) gets every line the terminal gets, time-stamped, through
+  Python's logging; quiet=true silences the terminal, not the log; a stop's line is logged too."""
+  import re
+
+  from warpevo import train
+
+  args = ["replications=2", "max_generations=3", "es.pairs=1", "env.max_steps=10", "device=cpu"]
+
+  def logged(path):
+    stamp = r"\[\d{4}-\d\d-\d\d \d\d:\d\d:\d\d,\d{3}\]\[INFO\] - (.*)"
+    return [re.fullmatch(stamp, ln).group(1) for ln in path.read_text().splitlines()]
+
+  monkeypatch.setattr(sys, "argv", ["warpevo-train", *args, "quiet=false", f"hydra.run.dir={tmp_path / 'a'}"])
+  train.main()
+  out = capsys.readouterr().out.splitlines()
+  assert out[0].startswith("warpevo: hopper standard paired × 2 on ") and [ln.split("|")[0].split() for ln in out[1:4]] == [
+    ["gen", "1"],
+    ["gen", "2"],
+    ["gen", "3"],
+  ]
+  assert out[4].startswith("seed 1: best ") and out[5].startswith("seed 2: best ") and len(out) == 6
+  assert logged(tmp_path / "a" / "train.log") == out
+  monkeypatch.setattr(sys, "argv", ["warpevo-train", *args, "quiet=true", "hydra.job.name=mine", f"hydra.run.dir={tmp_path / 'b'}"])
+  train.main()
+  assert capsys.readouterr().out == ""
+  quiet = logged(tmp_path / "b" / "mine.log")
+  assert [ln.split()[:2] for ln in quiet] == [ln.split()[:2] for ln in out] and not (tmp_path / "b" / "train.log").exists()
+  monkeypatch.setattr(sys, "argv", ["warpevo-train", *args, "quiet=true", "wall_limit=1e-9", f"hydra.run.dir={tmp_path / 'c'}"])
+  train.main()
+  assert logged(tmp_path / "c" / "train.log")[-1] == f"warpevo: wall_limit=1e-09 s reached at generations 1–1; continue with resume={tmp_path / 'c'}"

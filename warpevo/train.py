@@ -26,6 +26,7 @@ from .cli import CONF_DIR, check_overrides
 from .config import Config, done_fraction, register, to_config, to_dict, validate
 from .log.arrays import encode
 from .log.writer import RunLog, continue_log
+from .messages import LOG_NAME, RunMessages
 from .stop import STOP
 
 
@@ -143,10 +144,11 @@ def _log_episode(log: RunLog, trainer, ep: dict, start_ns: int) -> None:
   log.flush()
 
 
-def run(cfg: Config, out_dir: str, records: dict | None = None, job: int = 0) -> list[dict]:
+def run(cfg: Config, out_dir: str, records: dict | None = None, job: int = 0, log_name: str = LOG_NAME) -> list[dict]:
   """Trains cfg.replications replications into out_dir; returns their summaries. With ``records`` (the
-  run's logs by seed, see warpevo.resume), continues each replication from its last checkpoint."""
-  j = Job(cfg, out_dir, records, job)
+  run's logs by seed, see warpevo.resume), continues each replication from its last checkpoint. Its
+  messages also go to ``out_dir/<log_name>.log``."""
+  j = Job(cfg, out_dir, records, job, log_name=log_name)
   try:
     j.ready()
     drive([j])
@@ -165,8 +167,9 @@ class Job:
   """One run in training: its runner (trainers), logs, checkpoints and progress line. ``ready`` builds its
   batch, ``drive`` advances it, ``finish`` writes its ending."""
 
-  def __init__(self, cfg: Config, out_dir: str, records: dict | None = None, job: int = 0, label: str = "", runner=None):
-    """``runner``: its replications, built for it (``Runner.together``); by default a Runner of its own."""
+  def __init__(self, cfg: Config, out_dir: str, records: dict | None = None, job: int = 0, label: str = "", runner=None, log_name: str = LOG_NAME):
+    """``runner``: its replications, built for it (``Runner.together``); by default a Runner of its own.
+    ``log_name``: its messages' file in out_dir, without ".log" (Hydra's job name)."""
     from .device import resolve
     from .trainer import Runner
 
@@ -176,6 +179,7 @@ class Job:
     self.failure: str | None = None  # a replication's generations failed max_failed_generations times in a row
     self.device = device = resolve(cfg.device, job)
     os.makedirs(out_dir, exist_ok=True)
+    self.messages = RunMessages(out_dir, log_name, cfg.quiet, label)
     if records is not None and os.path.exists(os.path.join(out_dir, "summary.json")):
       os.remove(os.path.join(out_dir, "summary.json"))  # an extended run: its old summary no longer holds
     self.started = time.perf_counter()
@@ -230,6 +234,7 @@ class Job:
     """Closes its logs as a kill would leave them, after a write failed: what was flushed stays readable."""
     for log in self.logs.values():
       log.abandon()
+    self.messages.close()
 
   def ready(self) -> None:
     """Builds its batches — after every run that shares them has restored its replications, so that those
@@ -239,14 +244,12 @@ class Job:
     nworld = runner.nworld
     for rep in runner.reps:
       rep.started = time.perf_counter() - rep.wall_time
-    if not cfg.quiet:
-      resumed = f", resumed at generation {min(r.generation for r in runner.reps)}" if self.resumed else ""
-      streams = "" if cfg.rollout.streams == 1 else f" in {len(runner.trainers)} streams"
-      streams += "" if runner.runs == 1 else f" shared by {runner.runs} runs"
-      print(
-        f"{self.label}warpevo: {cfg.env.name} {cfg.network.type} {cfg.strategy.name} × {cfg.replications} on {self.info['device_name']} ({self.device}), {nworld} worlds{streams} → {self.out_dir}{resumed}",
-        flush=True,
-      )
+    resumed = f", resumed at generation {min(r.generation for r in runner.reps)}" if self.resumed else ""
+    streams = "" if cfg.rollout.streams == 1 else f" in {len(runner.trainers)} streams"
+    streams += "" if runner.runs == 1 else f" shared by {runner.runs} runs"
+    self.messages.say(
+      f"warpevo: {cfg.env.name} {cfg.network.type} {cfg.strategy.name} × {cfg.replications} on {self.info['device_name']} ({self.device}), {nworld} worlds{streams} → {self.out_dir}{resumed}"
+    )
     self.training_started = time.perf_counter()
 
   @property
@@ -279,20 +282,24 @@ class Job:
         self.checkpointed[rep.seed] = _progress_mark(rep)
       log.flush(sync=due)
     slowest = min((r.generation for r in reps if r.training), default=None)
-    if done and not cfg.quiet and (slowest is None or slowest > self.shown):
+    if done and (slowest is None or slowest > self.shown):
       latest = list(self.latest.values())
       number = max(rep.generation for rep, _ in done) if slowest is None else slowest  # None: the last ones just ended
-      print(self.label + _progress(latest, cfg, self.started, number, [self.frac0[rep.seed] for rep, _ in latest]), flush=True)
+      self.messages.say(_progress(latest, cfg, self.started, number, [self.frac0[rep.seed] for rep, _ in latest]))
       self.shown = np.inf if slowest is None else slowest
 
   def finish(self) -> list[dict]:
     """Ends the run: the best policies' episodes, the summaries and summary.json — or, stopped by the wall
     limit or a signal, checkpoints and no summary (see _stop_unfinished). Returns the replications' summaries."""
-    cfg, out_dir, runner, logs = self.cfg, self.out_dir, self.runner, self.logs
+    out_dir, runner, logs = self.out_dir, self.runner, self.logs
     if self.stop_reason is not None and any(rep.active for rep in runner.reps):
-      summaries = _stop_unfinished(runner.reps, logs, self.checkpointed, self.stop_reason, cfg.quiet, out_dir)
+      summaries = _stop_unfinished(runner.reps, logs, self.checkpointed, self.stop_reason, self.messages, out_dir)
       if self.failure is not None:
-        raise TrainingFailed(f"{self.failure}; checkpointed: see the log's reasons, fix the physics or parameters and continue with resume={out_dir}")
+        failed = f"{self.failure}; checkpointed: see the log's reasons, fix the physics or parameters and continue with resume={out_dir}"
+        self.messages.log(f"error: {failed}", error=True)  # the terminal's line is warpevo-train's
+        self.messages.close()
+        raise TrainingFailed(failed)
+      self.messages.close()
       return summaries
     episodes = runner.best_episodes()
     start_ns = time.time_ns()
@@ -308,12 +315,11 @@ class Job:
       summaries.append(s)
     summary = {"replications": summaries, "wall_time": time.perf_counter() - self.started, "device": self.info["device_name"]}
     files.write_text(os.path.join(out_dir, "summary.json"), json.dumps(summary, indent=2))
-    if not cfg.quiet:
-      for s in summaries:
-        print(
-          f"{self.label}seed {s['seed']}: best {s['best_fitness']}, best post-evaluation {s['best_post_fitness']}, {s['steps']} steps, {s['generations']} generations, {s['wall_time']:.1f} s",
-          flush=True,
-        )
+    for s in summaries:
+      self.messages.say(
+        f"seed {s['seed']}: best {s['best_fitness']}, best post-evaluation {s['best_post_fitness']}, {s['steps']} steps, {s['generations']} generations, {s['wall_time']:.1f} s"
+      )
+    self.messages.close()
     return summaries
 
 
@@ -367,7 +373,7 @@ def _progress_mark(rep) -> tuple[int, int]:
   return rep.generation, rep.post_evaluations
 
 
-def _stop_unfinished(reps: list, logs: dict, checkpointed: dict[int, tuple[int, int]], reason: str, quiet: bool, out_dir: str) -> list[dict]:
+def _stop_unfinished(reps: list, logs: dict, checkpointed: dict[int, tuple[int, int]], reason: str, messages: RunMessages, out_dir: str) -> list[dict]:
   """The wall limit was reached or a signal came: checkpoint every replication whose state moved since its
   last checkpoint — a generation completed, or a done replication's last post-evaluation, so that a resume
   finds it done (a narrow slot) — close the logs and leave the run unfinished (no summary.json) for
@@ -381,17 +387,15 @@ def _stop_unfinished(reps: list, logs: dict, checkpointed: dict[int, tuple[int, 
   line = f"warpevo: {reason} at generations {min(gens)}–{max(gens)}; continue with resume={out_dir}"
   if STOP.signum is not None:
     STOPPED.append(out_dir)
-    print(line, file=sys.stderr, flush=True)
-  elif not quiet:
-    print(line, flush=True)
+  messages.say(line, error=STOP.signum is not None)
   return [rep.summary() for rep in reps]
 
 
 register()
 FAILED_JOBS: list[str] = []  # multirun jobs that failed, reported after the sweep
 STOPPED: list[str] = []  # run dirs a signal left unfinished (see warpevo.stop)
-# together=true: the sweep's jobs (config, device, run dir, records, number, error file, name), run after it
-TOGETHER: list[tuple[Config, str, str, dict | None, int, Path, str]] = []
+# together=true: the sweep's jobs (config, device, run dir, records, number, error file, name, log name), run after it
+TOGETHER: list[tuple[Config, str, str, dict | None, int, Path, str, str]] = []
 BASIC_LAUNCHER = "hydra._internal.core_plugins.basic_launcher.BasicLauncher"
 
 
@@ -443,9 +447,9 @@ def _app(dcfg: DictConfig) -> None:
       from .device import resolve
 
       validate(todo)
-      TOGETHER.append((todo, resolve(todo.device, job), out_dir, records, job, error_file, " ".join(hc.overrides.task)))
+      TOGETHER.append((todo, resolve(todo.device, job), out_dir, records, job, error_file, " ".join(hc.overrides.task), hc.job.name))
     else:
-      run(todo, out_dir, records, job)
+      run(todo, out_dir, records, job, hc.job.name)
   except Exception as e:
     if isinstance(e, OSError):  # a full or read-only disk: what was checkpointed stays
       e = TrainingFailed(f"{e.strerror or e} ({e.filename or out_dir}); {rundir.how_to_go_on(out_dir)}")
@@ -487,9 +491,9 @@ def _run_together() -> None:
     noted(j.job, *entries[j], e)
     dropped.add(j)
 
-  for (cfg, _, out_dir, records, job, f, name), runner in zip(collected, runners):
+  for (cfg, _, out_dir, records, job, f, name, log_name), runner in zip(collected, runners):
     try:
-      entries[Job(cfg, out_dir, records, job, label=f"[job {job}] ", runner=runner)] = (f, name)
+      entries[Job(cfg, out_dir, records, job, label=f"[job {job}] ", runner=runner, log_name=log_name)] = (f, name)
     except Exception as e:
       runner.drain()  # its replications may share a batch with the others': they must not train unlogged
       noted(job, f, name, e)
