@@ -73,10 +73,10 @@ def test_multirun_keeps_other_jobs_when_one_fails(tmp_path, monkeypatch, capsys)
 
   real = train.run
 
-  def run(cfg, out_dir, records=None, job=0):
+  def run(cfg, out_dir, records=None, job=0, log_name="train"):
     if job == 1:
       raise RuntimeError("injected failure")
-    return real(cfg, out_dir, records, job)
+    return real(cfg, out_dir, records, job, log_name)
 
   monkeypatch.setattr(train, "run", run)
   monkeypatch.setattr(train, "FAILED_JOBS", [])

@@ -7,6 +7,7 @@ import signal
 import subprocess
 import sys
 import time
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -322,3 +323,40 @@ def test_a_read_only_dir_on_resume_changes_nothing_and_stays_resumable(uninterru
   assert writer.RunLog.__init__ is real
   assert _train(monkeypatch, f"resume={d}", "wall_limit=null") == 0
   assert final(uninterrupted) == final(d)
+
+
+@pytest.mark.parametrize("sig", [signal.SIGTERM, signal.SIGUSR2], ids=["SIGTERM", "SIGUSR2"])
+def test_a_signal_stops_a_submitit_job_cleanly_and_resume_continues(uninterrupted, tmp_path, sig):
+  """A sweep job that submitit runs in a process of its own (hydra/launcher=submitit_local), sent SIGTERM
+  (preemption) or SIGUSR2 (submitit's and SLURM's warning before a time limit): its running generations
+  finish, every replication is checkpointed at its last logged generation, the job ends, the sweep names it
+  stopped (exit 1), and a resume continues it with nothing lost."""
+  sweep = tmp_path / "sweep"
+  logs = [sweep / "0" / f"seed_{s}.mcap" for s in (1, 2)]
+  proc = subprocess.Popen(
+    [sys.executable, "-m", "warpevo", "-m", "hydra/launcher=submitit_local", *LONG, f"hydra.sweep.dir={sweep}"],
+    stdout=subprocess.PIPE,
+    stderr=subprocess.PIPE,
+    text=True,
+  )
+  deadline = time.time() + 300
+  while time.time() < deadline and proc.poll() is None:
+    time.sleep(0.1)
+    if all(p.exists() for p in logs) and min(len(read(str(p)).generations) for p in logs) >= 2:
+      break
+  (job,) = [p for p in (sweep / ".submitit").iterdir() if p.name.isdigit()]  # the job's id: its controller's process id
+  (task,) = Path(f"/proc/{job.name}/task/{job.name}/children").read_text().split()  # the process that runs the job
+  os.kill(int(task), sig)
+  out, err = proc.communicate(timeout=300)
+  records = resume.load(str(sweep / "0"))
+  last = [r.generations[-1]["generation"] for r in records.values()]
+  line = f"job 0 ({sweep / '0'}): warpevo: {signal.Signals(sig).name} received at generations {min(last)}–{max(last)}; continue with resume={sweep / '0'}"
+  assert proc.returncode == 1 and line in err.splitlines()[-1], err
+  assert not (sweep / "0" / "summary.json").exists() and "Traceback" not in err
+  for r in records.values():
+    assert [c["generation"] for c in r.checkpoints] == [r.generations[-1]["generation"]]
+  ref = final(uninterrupted)
+  n = min(min(last), 7)
+  assert all([(g["steps"], g["fitness_best"], g["post_fitness"]) for g in records[s].generations][:n] == ref[s][2][:n] for s in (1, 2))
+  run(resume.resolve(records, [f"max_generations={max(last) + 1}"], False), str(sweep / "0"), records)
+  assert [[g["generation"] for g in read(str(p)).generations] for p in logs] == [list(range(1, max(last) + 2))] * 2

@@ -1,17 +1,20 @@
-"""A clean stop on SIGTERM or SIGINT (a scheduler's preemption, Ctrl-C).
+"""A clean stop on SIGTERM, SIGINT or SIGUSR2 (a scheduler's preemption, Ctrl-C, submitit's and SLURM's
+warning before a time limit), in warpevo-train's process and in every launcher's job process (joblib's
+workers, submitit's jobs), each of which installs it around its run.
 
 The first signal only records itself: the training loop then lets the running generations finish,
 checkpoints every replication and leaves the run unfinished for ``resume=RUN_DIR``, as ``wall_limit`` does,
 so a stop loses nothing (a kill loses up to ``checkpoint_every`` generations). A second signal stops at once
-(KeyboardInterrupt for SIGINT, exit 143 for SIGTERM).
+(KeyboardInterrupt for SIGINT, exit 128 + signal for the others).
 """
 
 from __future__ import annotations
 
 import contextlib
 import signal
+import threading
 
-SIGNALS = (signal.SIGTERM, signal.SIGINT)
+SIGNALS = (signal.SIGTERM, signal.SIGINT, signal.SIGUSR2)
 
 
 class Stop:
@@ -19,6 +22,7 @@ class Stop:
 
   def __init__(self) -> None:
     self.signum: int | None = None
+    self._installed = False
 
   @property
   def name(self) -> str:
@@ -34,13 +38,20 @@ class Stop:
 
   @contextlib.contextmanager
   def handled(self):
-    """Within: SIGTERM and SIGINT are recorded (the first) or stop at once (the next); restored after."""
+    """Within: SIGNALS are recorded (the first) or stop at once (the next); the handlers before (a
+    launcher's) are restored after. Nested, or outside the main thread (where Python takes no handlers),
+    it changes nothing."""
+    if self._installed or threading.current_thread() is not threading.main_thread():
+      yield self
+      return
     previous = {s: signal.signal(s, self._handler) for s in SIGNALS}
+    self._installed = True
     try:
       yield self
     finally:
+      self._installed = False
       for s, h in previous.items():
         signal.signal(s, h)
 
 
-STOP = Stop()  # the process's; warpevo-train's main installs it around the runs
+STOP = Stop()  # the process's; warpevo-train's main and each job (warpevo.train._app) install it

@@ -386,14 +386,17 @@ def _stop_unfinished(reps: list, logs: dict, checkpointed: dict[int, tuple[int, 
   gens = [rep.generation for rep in reps]
   line = f"warpevo: {reason} at generations {min(gens)}–{max(gens)}; continue with resume={out_dir}"
   if STOP.signum is not None:
-    STOPPED.append(out_dir)
+    STOPPED.append(line)
   messages.say(line, error=STOP.signum is not None)
   return [rep.summary() for rep in reps]
 
 
 register()
 FAILED_JOBS: list[str] = []  # multirun jobs that failed, reported after the sweep
-STOPPED: list[str] = []  # run dirs a signal left unfinished (see warpevo.stop)
+STOPPED: list[str] = []  # the lines of the runs a signal left unfinished in this process (see warpevo.stop)
+WORKERS_STOPPED: list[str] = []  # those of a launcher's job processes, from their run dirs' stopped.txt
+STOPPED_FILE = "stopped.txt"  # a job process's stop line, for the launching process to report
+IN_MAIN = False  # whether this process runs warpevo-train's main (not a launcher's job process)
 # together=true: the sweep's jobs (config, device, run dir, records, number, error file, name, log name), run after it
 TOGETHER: list[tuple[Config, str, str, dict | None, int, Path, str, str]] = []
 BASIC_LAUNCHER = "hydra._internal.core_plugins.basic_launcher.BasicLauncher"
@@ -403,17 +406,35 @@ class FailureReport(Callback):
   """After a sweep (in the launching process, whatever the launcher): collect the jobs' error.txt files."""
 
   def on_multirun_end(self, config: DictConfig, **kwargs) -> None:
-    for path in sorted(Path(config.hydra.sweep.dir).glob("*/error.txt"), key=lambda p: int(p.parent.name) if p.parent.name.isdigit() else 0):
-      FAILED_JOBS.append(f"job {path.parent.name} ({path.parent}): {path.read_text().strip()}")
+    for name, into in (("error.txt", FAILED_JOBS), (STOPPED_FILE, WORKERS_STOPPED)):
+      for path in sorted(Path(config.hydra.sweep.dir).glob(f"*/{name}"), key=lambda p: int(p.parent.name) if p.parent.name.isdigit() else 0):
+        into.append(f"job {path.parent.name} ({path.parent}): {path.read_text().strip()}")
 
 
-@hydra.main(config_path=CONF_DIR, config_name="config", version_base="1.3")
-def _app(dcfg: DictConfig) -> None:
-  cfg = to_config(dcfg)
+def _task(dcfg: DictConfig) -> None:
+  """One job, with the clean stop installed also where a launcher runs it in a process of its own; there a
+  stop's line is left in the run dir (stopped.txt) for the launching process to report. A module-level
+  function, so that launchers pickle it by name: their job processes then use this module's STOP."""
   hc = HydraConfig.get()
+  stopped_file = Path(hc.runtime.output_dir, STOPPED_FILE)
+  with contextlib.suppress(OSError):
+    stopped_file.unlink(missing_ok=True)  # from an earlier stop of this job
+  before = len(STOPPED)
+  with STOP.handled():
+    _job(dcfg, hc)
+  if len(STOPPED) > before and not IN_MAIN:
+    with contextlib.suppress(OSError):
+      stopped_file.write_text(STOPPED[-1] + "\n")
+
+
+_app = hydra.main(config_path=CONF_DIR, config_name="config", version_base="1.3")(_task)
+
+
+def _job(dcfg: DictConfig, hc) -> None:
+  cfg = to_config(dcfg)
   if STOP.signum is not None:  # a sweep's later jobs, after a signal stopped an earlier one
-    STOPPED.append(hc.runtime.output_dir)
-    print(f"warpevo-train: job {hc.job.num} ({' '.join(hc.overrides.task)}) not started: {STOP.name} received", file=sys.stderr, flush=True)
+    STOPPED.append(f"job {hc.job.num} ({' '.join(hc.overrides.task)}) not started: {STOP.name} received")
+    print(f"warpevo-train: {STOPPED[-1]}", file=sys.stderr, flush=True)
     return
   error_file = Path(hc.runtime.output_dir, "error.txt")
   out_dir, job = hc.runtime.output_dir, hc.job.num if hc.mode == RunMode.MULTIRUN else 0
@@ -528,6 +549,8 @@ def main() -> None:
     sys.argv += [f"hydra.run.dir={resume_dir}", "hydra.output_subdir=null"]  # continue in place, keep its .hydra/
   elif resume_dir and multirun:
     sys.argv += ["hydra.output_subdir=null"]  # each job continues in its resume dir; the sweep dir gets no job configs
+  global IN_MAIN
+  IN_MAIN = True
   with STOP.handled():
     _app()
     if TOGETHER:
@@ -536,8 +559,11 @@ def main() -> None:
     print(f"warpevo-train: {len(FAILED_JOBS)} job(s) failed (the others' results are complete):", file=sys.stderr)
     for job in FAILED_JOBS:
       print(f"  {job}", file=sys.stderr)
-  if STOPPED:
-    assert STOP.signum is not None
+  if WORKERS_STOPPED:
+    print(f"warpevo-train: {len(WORKERS_STOPPED)} job(s) stopped by a signal, checkpointed and unfinished:", file=sys.stderr)
+    for job in WORKERS_STOPPED:
+      print(f"  {job}", file=sys.stderr)
+  if STOP.signum is not None and (STOPPED or WORKERS_STOPPED):
     raise SystemExit(128 + STOP.signum)
-  if FAILED_JOBS:
+  if FAILED_JOBS or WORKERS_STOPPED:
     raise SystemExit(1)
