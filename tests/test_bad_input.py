@@ -9,11 +9,17 @@ from warpevo import rundir
 from warpevo.cli import check_overrides
 from warpevo.log.reader import read
 from warpevo.log.writer import RunLog
-from warpevo.tools import carry, inspect_run, replay, report
+from warpevo.tools import carry, export, inspect_run, replay, report
 from warpevo.tools.bad_inputs import CASES
 from warpevo.train import run
 
-TOOLS = {"warpevo-inspect": inspect_run.main, "warpevo-report": report.main, "warpevo-replay": replay.main, "warpevo-carry": carry.main}
+TOOLS = {
+  "warpevo-inspect": inspect_run.main,
+  "warpevo-report": report.main,
+  "warpevo-replay": replay.main,
+  "warpevo-carry": carry.main,
+  "warpevo-export": export.main,
+}
 
 
 @pytest.fixture(scope="module")

@@ -20,8 +20,8 @@ from .log.reader import RunRecord
 from .network import NetworkSpec
 from .rollout import Rollout, RolloutResult, policy_network
 
-Policy = tuple[np.ndarray, np.ndarray, np.ndarray]
-"""(θ, normaliser mean, normaliser std)."""
+Params = tuple[np.ndarray, np.ndarray, np.ndarray]
+"""(θ, normaliser mean, normaliser std) of one policy (warpevo.policy.Policy is one with its network)."""
 
 
 def best_policy(rec: RunRecord) -> tuple[np.ndarray, np.ndarray, np.ndarray, float] | None:
@@ -37,7 +37,7 @@ def best_policy(rec: RunRecord) -> tuple[np.ndarray, np.ndarray, np.ndarray, flo
   return None
 
 
-def best_policies(run_dir: str) -> tuple[Config, NetworkSpec, list[Policy]]:
+def best_policies(run_dir: str) -> tuple[Config, NetworkSpec, list[Params]]:
   """A run's config, network and each replication's best post-evaluation policy, by seed; replications
   without one are left out."""
   records = resume.load(run_dir)
@@ -60,7 +60,7 @@ class PolicyEpisodes:
   npolicy: int
 
   @staticmethod
-  def build(best: list[Policy], episodes: int, seed: int = 0) -> PolicyEpisodes:
+  def build(best: list[Params], episodes: int, seed: int = 0) -> PolicyEpisodes:
     P, E = len(best), 2 * episodes
     n = P * E
     policy = np.repeat(np.arange(P), E)
@@ -71,7 +71,7 @@ class PolicyEpisodes:
     return PolicyEpisodes(policy, behaviour, (theta[policy], behaviour, reset_seed, noise_seed, policy, mean, std), P)
 
 
-def evaluate(cfg: Config, best: list[Policy], episodes: int, device: str, seed: int = 0) -> tuple[PolicyEpisodes, RolloutResult]:
+def evaluate(cfg: Config, best: list[Params], episodes: int, device: str, seed: int = 0) -> tuple[PolicyEpisodes, RolloutResult]:
   """The batch of ``best``'s episodes (``PolicyEpisodes``) run once under ``cfg``'s env and physics."""
   env = get_env(cfg.env.name)
   net = policy_network(env, cfg.physics, cfg.network)
