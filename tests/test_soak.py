@@ -67,7 +67,7 @@ def test_resumed_every_50_generations_is_identical(tmp_path):
   np.testing.assert_array_equal(decode(a.summary["best_post_theta"]), decode(b.summary["best_post_theta"]))
 
 
-KILL_ARGS = ["replications=2", "max_generations=30", "es.pairs=2", "env.max_steps=25", "checkpoint_every=4", "device=cpu", "quiet=true", "auto_resume=true"]
+KILL_ARGS = ["replications=2", "max_generations=1500", "es.pairs=2", "env.max_steps=25", "checkpoint_every=4", "device=cpu", "quiet=true", "auto_resume=true"]
 KILLS = 10
 
 
@@ -85,19 +85,20 @@ def test_sigkilled_at_ten_random_points_and_requeued_ends_identical(tmp_path):
   d, rng, killed, started = tmp_path / "killed", np.random.default_rng(), [], time.perf_counter()
   for _ in range(KILLS):
     proc = subprocess.Popen([*cmd, f"hydra.run.dir={d}"], stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
-    after = float(rng.uniform(1.0, 20.0))
+    after = float(rng.uniform(3.0, 12.0))  # start-up (~5 s on the CPU) included: some kills come before training
     try:
       proc.wait(timeout=after)  # it ended before its kill: the next start finds it finished, or goes on
     except subprocess.TimeoutExpired:
       proc.kill()
       proc.wait()
     logs = [read(str(p)) for p in sorted(d.glob("seed_*.mcap"))]
-    killed.append((round(after, 1), [len(r.generations) for r in logs], [len(r.checkpoints) for r in logs]))
+    killed.append((round(after, 1), [len(r.generations) for r in logs], [len(r.checkpoints) for r in logs], (d / "summary.json").exists()))
+  assert sum(not done for *_, done in killed) >= 8, killed  # the kills hit a run in progress
   p = subprocess.run([*cmd, f"hydra.run.dir={d}"], capture_output=True, text=True, timeout=600)
   assert p.returncode == 0, p.stderr
-  print(f"soak: killed after (s, generations logged, checkpoints) {killed}; {time.perf_counter() - started:.0f} s in all")
+  print(f"soak: killed after (s, generations logged, checkpoints, finished) {killed}; {time.perf_counter() - started:.0f} s in all")
   assert (d / "summary.json").exists() and not list(d.glob("*.resume"))
-  assert [[g["generation"] for g in gens] for gens in _generations(d)] == [list(range(1, 31))] * 2
+  assert [[g["generation"] for g in gens] for gens in _generations(d)] == [list(range(1, 1501))] * 2
   assert _generations(d) == _generations(straight)
   for s in (1, 2):
     a, b = (read(str(x / f"seed_{s}.mcap")).summary for x in (straight, d))
