@@ -5,12 +5,12 @@ import sys
 
 import pytest
 
+from tools.bad_inputs import CASES
 from warpevo import rundir
 from warpevo.cli import check_overrides
 from warpevo.log.reader import read
 from warpevo.log.writer import RunLog
 from warpevo.tools import carry, export, inspect_run, replay, report
-from warpevo.tools.bad_inputs import CASES
 from warpevo.train import run
 
 TOOLS = {

@@ -8,7 +8,7 @@ import pytest
 import warp as wp
 from conftest import bench_metrics
 
-from warpevo.tools import bench
+from tools import bench
 
 
 @wp.kernel

@@ -304,7 +304,7 @@ def test_save_takes_a_segment_whose_finished_replications_sat_out(finished, tmp_
 
 def test_segment_stats_counts_what_a_segment_added(finished, tmp_path, capsys):
   """tools/segment_stats: a run from scratch counts all it trained; a stub resumed, only what came after the stub."""
-  from warpevo.tools import segment_stats
+  from tools import segment_stats
 
   stub = tmp_path / "stub"
   carry.stub(str(finished), str(stub))

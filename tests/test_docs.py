@@ -1,10 +1,10 @@
 """Generated docs match the code they are generated from."""
 
-from warpevo.tools import gendocs
+from tools import gendocs
 
 
 def test_generated_docs_are_fresh():
-  assert gendocs.main(["--check"]) == 0, "run: python tools/gendocs.py"
+  assert gendocs.main(["--check"]) == 0, "run: python -m tools.gendocs"
 
 
 def test_every_config_key_is_documented():

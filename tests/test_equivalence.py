@@ -3,7 +3,7 @@
 import pytest
 from scipy import stats
 
-from warpevo.tools import equivalence
+from tools import equivalence
 
 
 def _replay(returns, lengths, reasons, version="4.2.0"):

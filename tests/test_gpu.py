@@ -5,8 +5,8 @@ import numpy as np
 import pytest
 from conftest import bench_metrics, make_rollout, one_done_at_resume, random_params
 
+from tools import bench
 from warpevo.config import Config, EnvConfig, StrategyConfig
-from warpevo.tools import bench
 from warpevo.trainer import Runner, Trainer
 
 pytestmark = pytest.mark.gpu

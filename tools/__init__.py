@@ -1,1 +1,2 @@
-"""Tools that read warpevo runs (installed as ``warpevo.tools``): inspect, report, replay, bench."""
+"""Developer scripts, run from the checkout and not installed: benchmarks (bench), the generated docs
+(gendocs, from bad_inputs' cases), the version comparison (equivalence)."""

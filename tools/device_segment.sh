@@ -29,7 +29,7 @@ prev=$1
 SECONDS=0
 tools/study_segment.sh "${CONDITIONS:-study/conditions.txt}" "$prev" "/tmp/$2" "$3" 2>&1 | tail -40
 echo "segment $2 wall $SECONDS s"
-python3 -m warpevo.tools.segment_stats /tmp/"$2"/*/ 2>&1 | tail -30
+python3 -m tools.segment_stats /tmp/"$2"/*/ 2>&1 | tail -30
 tar -C /tmp -cf - "$2" | split -b 15M - "$OUT/$2.tar."
 [ "$1" = study ] && tar -C /tmp -cJf "$OUT/wc.tar.xz" --exclude='wc/lto' wc
 ls -la "$OUT"

@@ -1,4 +1,4 @@
-"""``python -m warpevo.tools.segment_stats DIR…``: what each run dir trained in its last segment — a run dir
+"""``python -m tools.segment_stats DIR…``: what each run dir trained in its last segment — a run dir
 resumed from a stub (``warpevo-carry stub``) or trained from scratch — as one line: the steps its replications
 added, the training seconds (the most any one of them added), steps per training second, seconds per
 generation (each replication's) and the mean episode length over each replication's last 20 generations —

@@ -1,6 +1,6 @@
 """The typed configuration schema: one dataclass per config group, registered in Hydra's ConfigStore.
 
-Defaults are the study's numbers (PAPER-SPEC.md). conf/ holds the group choices and presets; this module
+Defaults are the study's numbers (PAPER-SPEC.md). warpevo/conf/ holds the group choices and presets; this module
 holds the types, defaults and meaning of every key, and ``validate`` the checks a type cannot express.
 """
 
@@ -209,7 +209,7 @@ GATED_SPLITS = ("paper", "reference_code")
 STRATEGIES = ("per_behaviour", "paired")
 RANK_WITHIN = ("all", "behaviour")
 ES_ALGORITHMS = ("openai",)
-"""es.name's choices: the algorithms in warpevo/es/ the trainer can run (conf/es/ has one file each)."""
+"""es.name's choices: the algorithms in warpevo/es/ the trainer can run (warpevo/conf/es/ has one file each)."""
 
 
 def _check(ok: bool, message: str) -> None:
@@ -269,7 +269,7 @@ def validate(cfg: Config) -> None:
 
 
 def register() -> None:
-  """Registers the schema as ``config_schema`` for conf/config.yaml's defaults list."""
+  """Registers the schema as ``config_schema`` for warpevo/conf/config.yaml's defaults list."""
   from hydra.core.config_store import ConfigStore
 
   ConfigStore.instance().store(name="config_schema", node=Config)

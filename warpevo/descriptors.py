@@ -1,6 +1,6 @@
 """What an episode's robot did, in numbers and in words: behaviour descriptors and behaviour classes.
 
-``describe`` turns the per-episode sums that ``kernels/descriptors.py`` accumulates on the device into named
+``describe`` turns the per-episode sums that ``warpevo/kernels/descriptors.py`` accumulates on the device into named
 values, one array per name (nworld,):
 
 - ``dx``, ``dy`` (m): the torso's net displacement; ``distance`` (m) its length; ``heading`` (degrees) its
@@ -48,7 +48,7 @@ ANT_HEADINGS = (45.0, -45.0)
 
 
 def describe(raw: np.ndarray, lengths: np.ndarray, reasons: np.ndarray) -> dict[str, np.ndarray]:
-  """raw (n, NDESC): kernels/descriptors.py's rows; lengths, reasons (n,) the episodes' (RolloutResult)."""
+  """raw (n, NDESC): warpevo/kernels/descriptors.py's rows; lengths, reasons (n,) the episodes' (RolloutResult)."""
   raw = np.asarray(raw, dtype=np.float64)
   steps = np.maximum(np.asarray(lengths), 1)
   dx, dy = raw[:, k.LAST_X] - raw[:, k.START_X], raw[:, k.LAST_Y] - raw[:, k.START_Y]

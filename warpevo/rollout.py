@@ -50,7 +50,7 @@ class RolloutResult:
   term_sums: np.ndarray  # (nworld, nterm) episode sums of every reward term, unweighted
   overflow: np.ndarray  # int; MJWarp overflow bits of the episode's live steps (masked by OVERFLOW_MASK)
   ls_limit: np.ndarray  # bool; the line search hit physics.ls_iterations at least once in the episode
-  descriptors: np.ndarray  # (nworld, NDESC) float64; kernels/descriptors.py's per-episode sums (warpevo.descriptors reads them)
+  descriptors: np.ndarray  # (nworld, NDESC) float64; warpevo/kernels/descriptors.py's per-episode sums (warpevo.descriptors reads them)
   obs_sum: np.ndarray  # (nworld, nobs) float64; sums of the raw observations acted on (collecting worlds)
   obs_sumsq: np.ndarray  # (nworld, nobs) float64
   obs_count: np.ndarray  # int; observations summed

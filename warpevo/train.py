@@ -1,4 +1,4 @@
-"""``warpevo-train``: the Hydra app that evolves controllers (see conf/ and warpevo/config.py).
+"""``warpevo-train``: the Hydra app that evolves controllers (see warpevo/conf/ and warpevo/config.py).
 
 Writes into the run directory one MCAP log per replication (``seed_<seed>.mcap``) and, at the end,
 ``summary.json`` (written atomically: its presence means the run finished).

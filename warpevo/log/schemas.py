@@ -27,7 +27,7 @@ CHANNELS: dict[str, dict] = {
     "required": ["config", "versions", "seed", "nparam", "nobs"],
     "description": "Once at start: the fully resolved config, versions and this replication's identity.",
     "properties": {
-      "config": {"type": "object", "description": "the resolved config (conf/ + overrides)"},
+      "config": {"type": "object", "description": "the resolved config (warpevo/conf/ + overrides)"},
       "versions": {"type": "object", "description": "warpevo, warp, mujoco, mujoco_warp, numpy, python, device name"},
       "replication": {"type": "integer", "description": "index of this replication in its batch"},
       "seed": {"type": "integer"},
