@@ -55,6 +55,12 @@ def test_presets_compose():
   assert (big.env.name, big.es.pairs, big.es.lr, big.es.sigma, big.strategy.name, big.budget_steps) == ("hopper", 256, 0.1, 0.1, "per_behaviour", 10_000_000)
   h = config(["experiment=paper_hopper", "network=gated", "es.sigma=0.03"])
   assert (h.network.type, h.es.sigma, h.strategy.name, h.budget_steps) == ("gated", 0.03, "paired", 50_000_000)
+  # The study's settings, each from its one home: config.py's defaults (Hopper) or the robot's env file (Ant).
+  study = {"hopper": (50, 50_000_000), "ant": (100, 100_000_000)}
+  for robot, (hidden, budget) in study.items():
+    for c in (config([f"experiment=paper_{robot}", "network=gated"]), config([f"env={robot}", "strategy=per_behaviour"])):
+      got = (c.env.name, c.network.hidden, c.budget_steps, c.network.split, c.strategy.post_episodes, c.es.pairs, c.es.sigma, c.es.lr)
+      assert got == (robot, hidden, budget, "paper", 4, 20, 0.02, 0.01)
 
 
 def test_multirun_writes_every_job(tmp_path):

@@ -1,7 +1,5 @@
 # @package _global_
-# Hopper: jump forward (behaviour 1) vs jump in place (behaviour 2); 17 inputs, 50 hidden, 3 outputs.
+# Hopper: jump forward (behaviour 1) vs jump in place (behaviour 2); 17 inputs, 3 outputs. Its study settings
+# (50 hidden units, 50M steps) are warpevo/config.py's defaults.
 env:
   name: hopper
-network:
-  hidden: 50
-budget_steps: 50000000

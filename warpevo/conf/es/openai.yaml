@@ -1,5 +1,3 @@
-# OpenAI-ES as the study ran it (PAPER-SPEC.md); every number here is a default of warpevo/config.py ESConfig.
+# OpenAI-ES as the study ran it; its settings and their defaults (the study's numbers) are warpevo/config.py's
+# ESConfig (docs/config.md).
 name: openai
-pairs: 20
-sigma: 0.02
-lr: 0.01

@@ -3,4 +3,3 @@
 defaults:
   - override /env: ant
   - override /strategy: paired
-budget_steps: 100000000

@@ -4,4 +4,3 @@
 defaults:
   - override /env: hopper
   - override /strategy: paired
-budget_steps: 50000000

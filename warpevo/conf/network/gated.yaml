@@ -1,3 +1,3 @@
-# Neuro-regulated: half the hidden units (logistic) gate the other half (tanh); split: paper | reference_code.
+# Neuro-regulated: half the hidden units (logistic) gate the other half (tanh); network.split chooses which
+# (paper, the default, or reference_code).
 type: gated
-split: paper

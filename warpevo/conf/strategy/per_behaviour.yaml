@@ -1,3 +1,2 @@
 # Strategy 1: one episode per behaviour per individual; fitness = their mean.
 name: per_behaviour
-post_episodes: 4
