@@ -16,10 +16,11 @@ from importlib import resources
 
 import numpy as np
 
-ROOT_PLANAR = 0  # kernels.torso.ROOT_PLANAR: slide x, slide z, hinge y
-ROOT_FREE = 1  # kernels.torso.ROOT_FREE: free joint
-REWARD_HOPPER = 0  # kernels.reward.REWARD_HOPPER
-REWARD_ANT = 1  # kernels.reward.REWARD_ANT
+# The kinds an EnvSpec names; warpevo.kernels.torso and .reward make their constants from these.
+ROOT_PLANAR = 0  # slide x, slide z, hinge y
+ROOT_FREE = 1  # free joint
+REWARD_HOPPER = 0
+REWARD_ANT = 1
 
 REWARD_VARIANTS = ("paper", "reference_code", "in_place")
 """paper and reference_code are the study's; in_place (Hopper only) goes beyond it (``reward_weights``)."""

@@ -15,6 +15,8 @@ import numpy as np
 
 from .config import NetworkConfig
 
+INPUT_CLIP = 5.0  # normalised inputs are clipped to ±INPUT_CLIP (kernels.policy's constant is this)
+
 
 @dataclasses.dataclass(frozen=True)
 class NetworkSpec:
@@ -87,7 +89,7 @@ class NetworkSpec:
 
   def forward(self, theta: np.ndarray, obs: np.ndarray, mean: np.ndarray, std: np.ndarray) -> np.ndarray:
     """Actions clip(W2·a + b2, ±1) for raw observations (noise-free reference of kernels.policy)."""
-    x = np.clip((obs - mean) / std, -5.0, 5.0)
+    x = np.clip((obs - mean) / std, -INPUT_CLIP, INPUT_CLIP)
     _, _, w2, b2 = self.unpack(theta)
     y = np.einsum("...oh,...h->...o", w2, self.hidden(theta, x)) + b2
     return np.clip(y, -1.0, 1.0)

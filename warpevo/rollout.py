@@ -25,6 +25,7 @@ import numpy as np
 import warp as wp
 
 from warpevo.kernels import contacts, descriptors, observation, policy, reset, reward, termination
+from warpevo.kernels.termination import REASONS
 
 from . import physics
 from .config import EnvConfig, NetworkConfig, PhysicsConfig, RolloutConfig
@@ -37,7 +38,6 @@ OVERFLOW_MASK = int(mjw.OverflowType.NEFC | mjw.OverflowType.NJMAX_NNZ | mjw.Ove
 # The bit MJWarp sets in a world whose line search ran out of ``ls_iterations`` without converging: the step
 # then takes the best point found so far, a result inexact but not wrong, so such episodes are counted, not failed.
 LS_LIMIT = int(mjw.OverflowType.LS_ITERATIONS)
-REASONS = ("running", "fell", "timeout", "nonfinite", "overflow")
 
 
 @dataclasses.dataclass

@@ -20,7 +20,9 @@ ctrl range) — a non-finite output is passed on as it is, for the termination k
 
 import warp as wp
 
-INPUT_CLIP = wp.constant(5.0)
+from .. import network
+
+INPUT_CLIP = wp.constant(network.INPUT_CLIP)
 
 
 @wp.kernel

@@ -15,11 +15,12 @@ self_angle = atan2(Δy, Δx) − yaw.
 
 import warp as wp
 
+from .. import envs
 from .descriptors import START_X, START_Y
 from .torso import joint_relative_pos, torso_pos, torso_rpy
 
-REWARD_HOPPER = wp.constant(0)
-REWARD_ANT = wp.constant(1)
+REWARD_HOPPER = wp.constant(envs.REWARD_HOPPER)
+REWARD_ANT = wp.constant(envs.REWARD_ANT)
 
 
 @wp.func

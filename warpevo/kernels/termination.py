@@ -12,11 +12,12 @@ import warp as wp
 
 from .torso import torso_pos, torso_rpy
 
-RUNNING = wp.constant(0)
-FELL = wp.constant(1)
-TIMEOUT = wp.constant(2)
-NONFINITE = wp.constant(3)
-OVERFLOW = wp.constant(4)
+REASONS = ("running", "fell", "timeout", "nonfinite", "overflow")  # a reason's code is its index (host and kernels)
+RUNNING = wp.constant(REASONS.index("running"))
+FELL = wp.constant(REASONS.index("fell"))
+TIMEOUT = wp.constant(REASONS.index("timeout"))
+NONFINITE = wp.constant(REASONS.index("nonfinite"))
+OVERFLOW = wp.constant(REASONS.index("overflow"))
 
 
 @wp.kernel

@@ -7,8 +7,10 @@ observations and rewards read the root joint's coordinates instead. Two root kin
 
 import warp as wp
 
-ROOT_PLANAR = wp.constant(0)
-ROOT_FREE = wp.constant(1)
+from .. import envs
+
+ROOT_PLANAR = wp.constant(envs.ROOT_PLANAR)
+ROOT_FREE = wp.constant(envs.ROOT_FREE)
 
 
 @wp.func
