@@ -62,7 +62,6 @@ from warpevo import resume
 from warpevo.config import (
   NETWORK_TYPES,
   RANK_WITHIN,
-  STRATEGIES,
   Config,
   EnvConfig,
   ESConfig,
@@ -78,6 +77,7 @@ from warpevo.envs import get_env
 from warpevo.kernels.noop import noop
 from warpevo.policies import PolicyEpisodes, best_policies
 from warpevo.rollout import Rollout, Timing, policy_network
+from warpevo.strategies import STRATEGIES
 from warpevo.trainer import Runner, Trainer
 
 
@@ -677,7 +677,7 @@ def main() -> None:
   p.add_argument("--sigma", nargs="+", type=float, default=[TTF_DEFAULTS["sigma"]], help="perturbation std (ttf case)")
   p.add_argument("--seed", nargs="+", type=int, default=[TTF_DEFAULTS["seed"]], help="replication seeds (ttf case)")
   p.add_argument("--batch", type=int, default=TTF_DEFAULTS["batch"], help="replications side by side from each --seed (seeds seed, seed+1, …; ttf case)")
-  p.add_argument("--strategy", nargs="+", choices=STRATEGIES, default=[TTF_DEFAULTS["strategy"]], help="evaluation strategies (ttf case)")
+  p.add_argument("--strategy", nargs="+", choices=list(STRATEGIES), default=[TTF_DEFAULTS["strategy"]], help="evaluation strategies (ttf case)")
   p.add_argument("--network", nargs="+", choices=NETWORK_TYPES, default=[TTF_DEFAULTS["network"]], help="network types (ttf case)")
   p.add_argument("--seconds", type=float, default=60.0, help="wall time per run (ttf case)")
   p.add_argument(

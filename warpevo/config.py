@@ -206,7 +206,6 @@ def at_limit(entry: dict, config: dict) -> bool:
 
 NETWORK_TYPES = ("standard", "gated")
 GATED_SPLITS = ("paper", "reference_code")
-STRATEGIES = ("per_behaviour", "paired")
 RANK_WITHIN = ("all", "behaviour")
 ES_ALGORITHMS = ("openai",)
 """es.name's choices: the algorithms in warpevo/es/ the trainer can run (warpevo/conf/es/ has one file each)."""
@@ -227,6 +226,8 @@ def validate(cfg: Config) -> None:
   _check(cfg.network.type in NETWORK_TYPES, f"unknown network {cfg.network.type!r}; valid choices: {', '.join(NETWORK_TYPES)}")
   _check(cfg.network.split in GATED_SPLITS, f"unknown network.split {cfg.network.split!r}; valid choices: {', '.join(GATED_SPLITS)}")
   _check(cfg.es.rank_within in RANK_WITHIN, f"unknown es.rank_within {cfg.es.rank_within!r}; valid choices: {', '.join(RANK_WITHIN)}")
+  from .strategies import STRATEGIES  # the one list of strategies: their implementations
+
   _check(cfg.strategy.name in STRATEGIES, f"unknown strategy {cfg.strategy.name!r}; valid choices: {', '.join(STRATEGIES)}")
   _check(cfg.es.name in ES_ALGORITHMS, f"unknown es.name {cfg.es.name!r}; valid choices: {', '.join(ES_ALGORITHMS)}")
   positive = {
