@@ -47,7 +47,7 @@ def test_behaviour_ranks_average_an_individuals_episodes():
 
 
 def reference_update(theta, m, v, t, eps, fitness, lr, b1, b2, e, wd):
-  """A line-by-line transcription of evorobotpy's salimans.py update (PAPER-SPEC.md)."""
+  """A line-by-line transcription of evorobotpy's salimans.py update (docs/protocol.md)."""
   B = eps.shape[0]
   index = np.argsort(fitness, kind="stable")
   utilities = np.zeros(2 * B)

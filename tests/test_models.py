@@ -1,4 +1,4 @@
-"""The MJCF models against PAPER-SPEC.md's numbers, and MJWarp's CPU step against MuJoCo C."""
+"""The MJCF models against docs/protocol.md's numbers, and MJWarp's CPU step against MuJoCo C."""
 
 import mujoco
 import mujoco_warp as mjw

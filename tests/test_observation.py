@@ -1,4 +1,4 @@
-"""Observation layout and values against hand-computed states (PAPER-SPEC.md, "Observation")."""
+"""Observation layout and values against hand-computed states (docs/protocol.md, "Observation")."""
 
 import math
 

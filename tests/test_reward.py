@@ -1,4 +1,4 @@
-"""Rewards: the kernel's per-term sums and returns against a numpy transcription of PAPER-SPEC.md's
+"""Rewards: the kernel's per-term sums and returns against a numpy transcription of docs/protocol.md's
 formulas, on trajectories recorded from the rollout itself, for every variant and both behaviours."""
 
 import dataclasses

@@ -1,9 +1,9 @@
 """A run dir carried to another machine as a stub, and what it trained there merged back.
 
-A run that trains in short calls on a machine that keeps nothing between sessions travels there and back
-each time, and its logs grow with every generation and checkpoint (`runs/h11`: 42 MB for 11 Hopper
-replications, more than one device call carries), while what its future depends on is each replication's
-last checkpoint (~50 KB for the Hopper). ``stub`` writes a run dir whose logs hold only each replication's
+A run that trains in short allocations on machines that keep nothing (a cluster's scratch disk, a rented
+GPU) travels there and back each time, and its logs grow with every generation and checkpoint (tens of MB
+for a study's replications), while what its future depends on is each replication's last checkpoint (tens
+of KB for the Hopper). ``stub`` writes a run dir whose logs hold only each replication's
 /run message and last /checkpoint: ``resume=`` continues it exactly as it would the full dir, since a
 resume restarts from the last checkpoint and drops what came after it. ``merge`` joins that continuation
 (the segment) back onto the full logs: the full log up to the stub's checkpoint, then all the segment

@@ -1,6 +1,6 @@
 """The typed configuration schema: one dataclass per config group, registered in Hydra's ConfigStore.
 
-Defaults are the study's numbers (PAPER-SPEC.md). warpevo/conf/ holds the group choices and presets; this module
+Defaults are the study's numbers (docs/protocol.md). warpevo/conf/ holds the group choices and presets; this module
 holds the types, defaults and meaning of every key, and ``validate`` the checks a type cannot express.
 """
 
@@ -168,7 +168,7 @@ class Config:
   """Seconds of training (from the first generation's start, after building the batch) after which no
   replication starts another generation: the running ones finish,
   every replication is checkpointed and the run exits unfinished (no summary.json); ``resume=RUN_DIR``
-  continues it exactly. For jobs with a time limit (a 10-minute device call, a SLURM slot)."""
+  continues it exactly. For jobs with a time limit (a SLURM slot, a short allocation)."""
   quiet: bool = False
   """No per-generation progress lines."""
   together: bool = False

@@ -1,8 +1,8 @@
 """The environments: what each robot is, observes, is rewarded for and dies of.
 
-From "The Role of Modularity and Neuro-Regulation for the Production of Multiple Behaviors" (the study,
-shared/spec/seed-paper.tex.txt) and its reference code (evorobotpy with pybullet's HopperBulletEnv /
-AntBulletEnv and the study's reward changes), as summarised in PAPER-SPEC.md.
+From "The Role of Modularity and Neuro-Regulation for the Production of Multiple Behaviors" (the study) and
+its reference code (evorobotpy with pybullet's HopperBulletEnv / AntBulletEnv and the study's reward
+changes), as docs/protocol.md states them.
 
 An ``EnvSpec`` is data the host code reads to build the MuJoCo model and to fill the kernels' model
 arguments; adding an environment is one MJCF file in models/ and one entry in ``ENVS``.

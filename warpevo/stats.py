@@ -9,7 +9,7 @@ import dataclasses
 import numpy as np
 from scipy import stats
 
-# PAPER-SPEC.md, "The study's results": (env, network, strategy) → (seeds, mean, population sd or None).
+# docs/protocol.md, "The study's results": (env, network, strategy) → (seeds, mean, population sd or None).
 PAPER = {
   ("hopper", "standard", "per_behaviour"): (11, 1137.19, 139.55),
   ("hopper", "standard", "paired"): (11, 1382.38, 192.29),

@@ -1,4 +1,4 @@
-"""OpenAI-ES (Salimans et al. 2017) as the study ran it in evorobotpy (PAPER-SPEC.md, "OpenAI-ES").
+"""OpenAI-ES (Salimans et al. 2017) as the study ran it in evorobotpy (docs/protocol.md, "OpenAI-ES").
 
 ``ask`` draws B antithetic pairs; the 2B candidates are interleaved ``[θ+σε_0, θ−σε_0, θ+σε_1, …]``.
 ``tell`` takes their utilities u (centered ranks, ``shaping.utilities``), pair weights w_b = u(+b) − u(−b), the gradient

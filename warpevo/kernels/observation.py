@@ -1,4 +1,4 @@
-"""Observation: the layout of PAPER-SPEC.md ("Observation"), clipped to ±5.
+"""Observation: the layout of docs/protocol.md ("Observation"), clipped to ±5.
 
 ``[z − z_initial, sin(angle_to_target), cos(angle_to_target), 0.3·vx, 0.3·vy, 0.3·vz, roll, pitch,
 (2·(q − mid)/(upper − lower), 0.1·qdot) per actuated joint, feet contacts, b1, b2]``, with the velocity

@@ -1,5 +1,5 @@
 """Reward terms per control step: the study's behaviour rewards ("The Role of Modularity and Neuro-Regulation
-for the Production of Multiple Behaviors" and its evorobotpy code; PAPER-SPEC.md, "Rewards per control step").
+for the Production of Multiple Behaviors" and its evorobotpy code; docs/protocol.md, "Rewards per control step").
 
 Each step computes every term separately; the reward is ``Σ_k weight[behaviour, k] · term_k``, with the
 weights chosen on the host for the variant (paper or reference code). Terms, by ``reward_kind``:

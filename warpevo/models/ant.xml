@@ -1,4 +1,4 @@
-<!-- warpevo Ant: pybullet's AntBulletEnv rebuilt in MuJoCo (PAPER-SPEC.md, "Environments").
+<!-- warpevo Ant: pybullet's AntBulletEnv rebuilt in MuJoCo (docs/protocol.md, "Physics").
      Torso sphere r 0.25 (65.45 kg) and capsules r 0.08, density 1000 (182.2 kg in total), joint damping 0,
      ground friction 0.8, torque = 250 N·m · clip(action, -1, 1) (pybullet power 2.5 · 100),
      4 substeps of 0.004125 s. Legs: front-left, front-right, back-left, back-right. -->

@@ -1,4 +1,4 @@
-<!-- warpevo Hopper: pybullet's HopperBulletEnv rebuilt in MuJoCo (PAPER-SPEC.md, "Environments").
+<!-- warpevo Hopper: pybullet's HopperBulletEnv rebuilt in MuJoCo (docs/protocol.md, "Physics").
      Capsules of density 1000 (15.82 kg in total), joint damping 0, ground friction 0.8,
      torque = 75 N·m · clip(action, -1, 1) (pybullet power 0.75 · 100), 4 substeps of 0.004125 s. -->
 <mujoco model="hopper">

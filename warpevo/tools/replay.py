@@ -6,8 +6,8 @@ behaviour, what the robot did: the episodes of each behaviour class and the mean
 warpevo.descriptors), and writes into
 ``--out`` (default: beside the log, ``replay_seed_<seed>/``): ``behaviour_<b>.gif`` and
 ``behaviour_<b>.png`` (a filmstrip) per behaviour, ``modularity.png`` (heat-map) and ``replay.json``.
-Rendering is headless with MuJoCo's EGL backend (``MUJOCO_GL=egl``: Mesa's software EGL on a CPU machine,
-the NVIDIA driver's on a GPU one); ``--no-render`` skips it.
+Rendering is headless with MuJoCo's EGL backend (``MUJOCO_GL=egl``: Mesa's software EGL without a GPU,
+the NVIDIA driver's with one); ``--no-render`` skips it.
 """
 
 from __future__ import annotations
