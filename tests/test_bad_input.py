@@ -11,7 +11,7 @@ from warpevo.cli import check_overrides
 from warpevo.log.reader import read
 from warpevo.log.writer import RunLog
 from warpevo.tools import carry, export, inspect_run, replay, report
-from warpevo.train import run
+from warpevo.tools.train import run
 
 TOOLS = {
   "warpevo-inspect": inspect_run.main,
@@ -75,7 +75,7 @@ def test_train_exit_code_and_stderr(tmp_path):
 def test_multirun_keeps_other_jobs_when_one_fails(tmp_path, monkeypatch, capsys):
   """Every value is checked before a sweep starts, so a job fails only while it trains: job 1 made to fail
   there costs job 0 nothing, its error is in its dir and the exit code is 1."""
-  from warpevo import train
+  from warpevo.tools import train
 
   real = train.run
 

@@ -14,7 +14,7 @@ import pytest
 from warpevo import carry, resume, state
 from warpevo.log.reader import read
 from warpevo.tools import carry as carry_tool
-from warpevo.train import run
+from warpevo.tools.train import run
 
 ARGS = ["replications=2", "max_generations=4", "es.pairs=2", "env.max_steps=25", "checkpoint_every=2", "device=cpu", "quiet=true"]
 SEEDS = (1, 2)

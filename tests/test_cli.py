@@ -14,7 +14,7 @@ from omegaconf import OmegaConf
 from warpevo.cli import CONF_DIR
 from warpevo.config import register
 from warpevo.log.reader import read
-from warpevo.train import run
+from warpevo.tools.train import run
 
 TINY = ["max_generations=2", "es.pairs=2", "env.max_steps=20", "device=cpu", "quiet=true"]
 
@@ -129,8 +129,8 @@ def test_progress_eta_counts_only_this_process_pace():
   """A resumed run's ETA comes from the progress made since it resumed, not from steps logged before."""
   import time
 
-  from warpevo import train
   from warpevo.config import Config
+  from warpevo.tools import train
 
   cfg = Config(budget_steps=1000)
   stats = {"steps": 600, "best_post_fitness": 1.0, "best_fitness": 2.0, "generation": 7, "failed": 0, "ls_limit": 0, "reasons": {}, "wall": {"generation": 0.5}}
@@ -146,8 +146,8 @@ def test_progress_eta_is_the_slowest_replications():
   60% (40 s to go at 10% per 10 s), one at 90% (2.5 s): ETA 40 s, not the 10 s of their mean."""
   import time
 
-  from warpevo import train
   from warpevo.config import Config
+  from warpevo.tools import train
 
   cfg = Config(budget_steps=1000)
   common = {"best_post_fitness": 1.0, "best_fitness": 2.0, "generation": 7, "failed": 0, "ls_limit": 0, "reasons": {}, "wall": {"generation": 0.5}}
@@ -163,7 +163,8 @@ def test_together_notes_a_failed_job_and_finishes_the_others(tmp_path, monkeypat
   built or readied, or while finishing, gets its error.txt and a FAILED_JOBS line and starts nothing new;
   the other jobs train on and finish, and a job that failed before finishing is not finished. Every job is
   built (restored) before any is readied: a shared batch is built knowing every run's done replications."""
-  from warpevo import train, trainer
+  from warpevo import trainer
+  from warpevo.tools import train
 
   class FakeTrainer:
     def __init__(self, job):
@@ -247,7 +248,7 @@ def test_messages_and_progress_also_go_to_the_run_dirs_log_file(tmp_path, monkey
   Python's logging; quiet=true silences the terminal, not the log; a stop's line is logged too."""
   import re
 
-  from warpevo import train
+  from warpevo.tools import train
 
   args = ["replications=2", "max_generations=3", "es.pairs=1", "env.max_steps=10", "device=cpu"]
 

@@ -21,7 +21,7 @@ from warpevo.log import arrays
 from warpevo.log.reader import read
 from warpevo.stats import Summary, compare
 from warpevo.tools import inspect_run, replay, report
-from warpevo.train import run
+from warpevo.tools.train import run
 
 
 @pytest.fixture(scope="module")

@@ -16,7 +16,7 @@ from warpevo import resume
 from warpevo.cli import UsageError, check_overrides
 from warpevo.log.arrays import decode
 from warpevo.log.reader import read
-from warpevo.train import run
+from warpevo.tools.train import run
 
 ARGS = ["replications=2", "max_generations=7", "es.pairs=2", "env.max_steps=25", "checkpoint_every=1", "device=cpu", "quiet=true"]
 
@@ -225,7 +225,7 @@ def test_a_stop_after_a_replication_is_done_resumes_it_done(tmp_path):
 
   from warpevo.cli import CONF_DIR
   from warpevo.config import register
-  from warpevo.train import Job, drive
+  from warpevo.tools.train import Job, drive
 
   register()
   args = ["replications=3", "es.pairs=2", "env.max_steps=25", "budget_steps=3000", "checkpoint_every=100", "device=cpu", "quiet=true"]
@@ -258,7 +258,7 @@ def test_a_stop_after_a_replication_is_done_resumes_it_done(tmp_path):
 
 def _train(monkeypatch, *args):
   """warpevo-train in this process; its exit code (0 when it returns)."""
-  from warpevo import train
+  from warpevo.tools import train
 
   monkeypatch.setattr(sys, "argv", ["warpevo-train", *args])
   try:

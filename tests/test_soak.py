@@ -15,7 +15,7 @@ from warpevo import resume
 from warpevo.config import Config, EnvConfig, StrategyConfig
 from warpevo.log.arrays import decode
 from warpevo.log.reader import read
-from warpevo.train import run
+from warpevo.tools.train import run
 from warpevo.trainer import Trainer
 
 pytestmark = pytest.mark.slow

@@ -239,7 +239,7 @@ def test_hopper_learns_to_move_forward(sign, monkeypatch):
 def test_nonfinite_candidates_rank_last_and_are_counted(monkeypatch):
   """NaN parameters in one candidate per generation: the run completes, each generation counts exactly that
   episode as failed (non-finite), the candidate ranks last, and the progress line shows it."""
-  from warpevo import train
+  from warpevo.tools import train
 
   ask = openai.ask
 
@@ -264,8 +264,8 @@ def test_generations_in_which_every_candidate_failed_take_no_step_and_stop_the_r
   """From the third generation every candidate's parameters are NaN: those generations take no ES step
   (Adam's step count stays 2, the log says es_step false and counts them), and the third in a row
   (max_failed_generations=3) stops the run with one line and a checkpoint to resume from."""
-  from warpevo import train
   from warpevo.log.reader import read
+  from warpevo.tools import train
 
   ask = openai.ask
 
@@ -311,7 +311,7 @@ def test_line_search_limit_is_counted_not_printed(capfd):
   would print a warning from inside its kernels unless told not to)."""
   import ctypes
 
-  from warpevo import train
+  from warpevo.tools import train
 
   cfg = small()
   cfg.physics.ls_iterations = 1

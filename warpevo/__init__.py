@@ -1,5 +1,6 @@
 """warpevo: neuroevolution of multi-behaviour robot controllers, batched in MuJoCo-Warp.
 
+``warpevo.train(overrides, out_dir)``: one run, as warpevo-train does it (warpevo/tools/train.py);
 ``warpevo.Policy``: a trained controller in numpy (``Policy.load(path)``, ``act(obs, behaviour)``), see
 warpevo/policy.py.
 """
@@ -13,8 +14,13 @@ except metadata.PackageNotFoundError:  # a checkout that was not installed
 
 
 def __getattr__(name: str):
-  if name == "Policy":  # imported when asked for: ``import warpevo`` stays light for the commands
+  """``warpevo.Policy`` and ``warpevo.train``, imported when asked for: ``import warpevo`` stays light."""
+  if name == "Policy":
     from .policy import Policy
 
     return Policy
+  if name == "train":
+    from .tools.train import train
+
+    return train
   raise AttributeError(f"module 'warpevo' has no attribute {name!r}")

@@ -1,5 +1,5 @@
 """``python -m warpevo`` is ``warpevo-train``."""
 
-from .train import main
+from .tools.train import main
 
 main()

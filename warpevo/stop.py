@@ -54,4 +54,4 @@ class Stop:
         signal.signal(s, h)
 
 
-STOP = Stop()  # the process's; warpevo-train's main and each job (warpevo.train._app) install it
+STOP = Stop()  # the process's; warpevo-train's main and each job (warpevo.tools.train._app) install it

@@ -19,4 +19,4 @@ hydra:
     chdir: false
   callbacks:
     failures:
-      _target_: warpevo.train.FailureReport
+      _target_: warpevo.tools.train.FailureReport

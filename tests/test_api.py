@@ -1,5 +1,6 @@
-"""warpevo.Policy and warpevo-export: a run's best policy in numpy takes the actions the rollout's kernels
-took on the same observations, and travels as a file of plain arrays."""
+"""The Python API and warpevo-export: warpevo.train trains the command's run; a run's best policy in numpy
+(warpevo.Policy) takes the actions the rollout's kernels took on the same observations and travels as a
+file of plain arrays."""
 
 import numpy as np
 import pytest
@@ -19,7 +20,7 @@ def log(tmp_path_factory):
 
   from warpevo.cli import CONF_DIR
   from warpevo.config import register
-  from warpevo.train import run
+  from warpevo.tools.train import run
 
   d = tmp_path_factory.mktemp("policy")
   register()
@@ -62,3 +63,32 @@ def test_export_writes_plain_arrays_that_load_back_the_same_policy(log, tmp_path
     np.testing.assert_array_equal(getattr(a, k), getattr(b, k))
   obs = np.random.default_rng(0).standard_normal((7, a.obs_size))
   np.testing.assert_array_equal(a.act(obs, 2), b.act(obs, 2))
+
+
+def test_train_from_python_is_the_commands_run(tmp_path):
+  """warpevo.train(overrides, out_dir) trains the run warpevo-train trains from the same overrides (the
+  same summaries, bit for bit on the CPU), also from a Config; bad values and a directory holding a run are
+  refused with the command's line, before anything is written."""
+  import json
+  import subprocess
+  import sys
+
+  from warpevo.cli import check_overrides
+
+  args = ["seed=4", "max_generations=2", "es.pairs=1", "env.max_steps=10", "device=cpu", "quiet=true"]
+  got = warpevo.train(args, str(tmp_path / "api"))
+  p = subprocess.run([sys.executable, "-m", "warpevo", *args, f"hydra.run.dir={tmp_path / 'cli'}"], capture_output=True, text=True, timeout=600)
+  assert p.returncode == 0, p.stderr
+  want = json.loads((tmp_path / "cli" / "summary.json").read_text())["replications"]
+  again = warpevo.train(check_overrides(args), str(tmp_path / "config"))
+  for summaries in (got, want, again):
+    for s in summaries:
+      s.pop("wall_time")
+  assert got == want == again and got[0]["seed"] == 4 and got[0]["generations"] == 2
+  with pytest.raises(ValueError, match=r"^es.sigma=0.0 must be > 0$"):
+    warpevo.train(["es.sigma=0"], str(tmp_path / "bad"))
+  with pytest.raises(ValueError, match="holds a finished run"):
+    warpevo.train(args, str(tmp_path / "api"))
+  with pytest.raises(ValueError, match="'-m' is warpevo-train's"):
+    warpevo.train(["-m", "seed=1,2"], str(tmp_path / "sweep"))
+  assert not any((tmp_path / d).exists() for d in ("bad", "sweep"))

@@ -12,6 +12,7 @@ import os
 import platform
 import sys
 import time
+from collections.abc import Sequence
 from pathlib import Path
 
 import hydra
@@ -21,13 +22,13 @@ from hydra.experimental.callback import Callback
 from hydra.types import RunMode
 from omegaconf import DictConfig
 
-from . import checkpoint, files, rundir
-from .cli import CONF_DIR, check_overrides
-from .config import Config, done_fraction, register, to_config, to_dict, validate
-from .log.arrays import encode
-from .log.writer import RunLog, continue_log
-from .messages import LOG_NAME, RunMessages
-from .stop import STOP
+from .. import checkpoint, files, rundir
+from ..cli import CONF_DIR, check_overrides
+from ..config import Config, done_fraction, register, to_config, to_dict, validate
+from ..log.arrays import encode
+from ..log.writer import RunLog, continue_log
+from ..messages import LOG_NAME, RunMessages
+from ..stop import STOP
 
 
 def versions(device: str) -> dict:
@@ -35,7 +36,7 @@ def versions(device: str) -> dict:
   import mujoco_warp
   import warp as wp
 
-  from . import __version__
+  from .. import __version__
 
   return {
     "warpevo": __version__,
@@ -96,7 +97,7 @@ def _log_episode(log: RunLog, trainer, ep: dict, start_ns: int) -> None:
   start_ns at the control rate, behaviour 2 after behaviour 1."""
   import mujoco
 
-  from .log.schemas import FOXGLOVE_TOPIC
+  from ..log.schemas import FOXGLOVE_TOPIC
 
   mjm = trainer.rollout.mjm
   L = trainer.rollout.layout
@@ -158,6 +159,26 @@ def run(cfg: Config, out_dir: str, records: dict | None = None, job: int = 0, lo
     raise
 
 
+def train(config: Config | Sequence[str] = (), out_dir: str | None = None) -> list[dict]:
+  """Trains one run from Python as ``warpevo-train`` does (``warpevo.train``): ``config`` a Config or the
+  command's overrides (``["env=ant", "seed=3", "replications=4"]``; no sweep, no ``hydra.*``), into
+  ``out_dir`` (by default a new ``runs/<date>/<time>``); returns each replication's summary (as summary.json
+  holds them). Bad values and a directory that holds another run are refused before anything is written,
+  with the command's one-line message (ValueError); ``resume=`` stays the command's."""
+  if isinstance(config, Config):
+    cfg = config
+  else:
+    args = list(config)
+    if bad := next((a for a in args if a in ("-m", "--multirun") or a.startswith(("hydra.", "resume="))), None):
+      raise ValueError(f"warpevo.train runs one new run: {bad!r} is warpevo-train's (sweeps, hydra.*, resume=); give the directory as out_dir")
+    cfg = check_overrides(args)
+  validate(cfg)
+  out_dir = out_dir or time.strftime("runs/%Y-%m-%d/%H-%M-%S")
+  if (state := rundir.holds(out_dir)) != rundir.NOTHING:
+    raise ValueError(rundir.refusal(out_dir, state))
+  return run(cfg, out_dir)
+
+
 class TrainingFailed(RuntimeError):
   """A run stopped short of its end for a reason its user can fix — episodes that keep failing, a disk that
   is full or read-only — with its run dir left to continue from; its message is the one line shown (exit 1)."""
@@ -170,8 +191,8 @@ class Job:
   def __init__(self, cfg: Config, out_dir: str, records: dict | None = None, job: int = 0, label: str = "", runner=None, log_name: str = LOG_NAME):
     """``runner``: its replications, built for it (``Runner.together``); by default a Runner of its own.
     ``log_name``: its messages' file in out_dir, without ".log" (Hydra's job name)."""
-    from .device import resolve
-    from .trainer import Runner
+    from ..device import resolve
+    from ..trainer import Runner
 
     validate(cfg)
     self.cfg, self.out_dir, self.job, self.label, self.resumed = cfg, out_dir, job, label, records is not None
@@ -439,7 +460,7 @@ def _job(dcfg: DictConfig, hc) -> None:
   error_file = Path(hc.runtime.output_dir, "error.txt")
   out_dir, job = hc.runtime.output_dir, hc.job.num if hc.mode == RunMode.MULTIRUN else 0
   try:
-    from . import resume
+    from .. import resume
 
     error_file.unlink(missing_ok=True)  # from an earlier sweep into the same dir
     records = None
@@ -465,7 +486,7 @@ def _job(dcfg: DictConfig, hc) -> None:
     if cfg.together and hc.mode == RunMode.MULTIRUN:
       if hc.launcher._target_ != BASIC_LAUNCHER:
         raise ValueError(f"together=true runs the jobs in this process: it needs Hydra's basic launcher, not {hc.launcher._target_}")
-      from .device import resolve
+      from ..device import resolve
 
       validate(todo)
       TOGETHER.append((todo, resolve(todo.device, job), out_dir, records, job, error_file, " ".join(hc.overrides.task), hc.job.name))
@@ -496,7 +517,7 @@ def _run_together() -> None:
   """The jobs a together=true sweep collected, driven side by side (those whose physics match in one
   batch: ``Runner.together``); one job's failure is noted in its dir (error.txt) and reported, the others
   go on."""
-  from .trainer import Runner
+  from ..trainer import Runner
 
   collected = list(TOGETHER)
   TOGETHER.clear()
