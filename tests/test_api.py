@@ -8,8 +8,9 @@ import pytest
 import warpevo
 from warpevo.config import from_dict
 from warpevo.envs import get_env
+from warpevo.envs.layout import policy_network
 from warpevo.log.reader import read
-from warpevo.rollout import Rollout, Trajectory, policy_network
+from warpevo.rollout import Rollout, Trajectory
 from warpevo.tools import export
 
 

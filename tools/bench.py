@@ -74,9 +74,10 @@ from warpevo.config import (
 )
 from warpevo.device import resolve
 from warpevo.envs import get_env
+from warpevo.envs.layout import policy_network
 from warpevo.kernels.noop import noop
 from warpevo.policies import PolicyEpisodes, best_policies
-from warpevo.rollout import Rollout, Timing, policy_network
+from warpevo.rollout import Rollout, Timing
 from warpevo.strategies import STRATEGIES
 from warpevo.trainer import Runner, Trainer
 

@@ -264,7 +264,7 @@ def validate(cfg: Config) -> None:
   for key, value in {"seed": cfg.seed, "network.init_norm_hidden": cfg.network.init_norm_hidden, "network.init_norm_out": cfg.network.init_norm_out}.items():
     _check(value >= 0, f"{key}={value} must be >= 0")
   # The physics choices and the network's shape, as the run will build them (the model loads in milliseconds).
-  from .rollout import policy_network
+  from .envs.layout import policy_network
 
   policy_network(ENVS[cfg.env.name], cfg.physics, cfg.network)
 

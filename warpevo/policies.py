@@ -15,10 +15,11 @@ import numpy as np
 from . import resume
 from .config import Config, from_dict
 from .envs import get_env
+from .envs.layout import policy_network
 from .log.arrays import decode
 from .log.reader import RunRecord
 from .network import NetworkSpec
-from .rollout import Rollout, RolloutResult, policy_network
+from .rollout import Rollout, RolloutResult
 
 Params = tuple[np.ndarray, np.ndarray, np.ndarray]
 """(θ, normaliser mean, normaliser std) of one policy (warpevo.policy.Policy is one with its network)."""

@@ -32,11 +32,12 @@ import numpy as np
 from . import descriptors
 from .config import Config, done_fraction
 from .envs import BEHAVIOURS, get_env
+from .envs.layout import policy_network
 from .es import openai, shaping
 from .es.normalizer import Normalizer
 from .log.arrays import encode
 from .network import NetworkSpec
-from .rollout import REASONS, Rollout, RolloutResult, Trajectory, policy_network
+from .rollout import REASONS, Rollout, RolloutResult, Trajectory
 from .strategies import get_strategy
 
 POST_SEED_OFFSET = 100000

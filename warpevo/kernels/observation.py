@@ -7,9 +7,11 @@ rotated into the yaw frame and the feet contacts of the previous step (pybullet'
 
 import warp as wp
 
+from .. import envs
 from .torso import joint_relative_pos, torso_linvel, torso_pos, torso_rpy
 
 OBS_CLIP = wp.constant(5.0)
+TORSO_OBS = wp.constant(envs.TORSO_OBS)
 
 
 @wp.kernel
@@ -54,18 +56,18 @@ def observe(
     0.3 * vel[2],
     rpy[0],
     rpy[1],
-    length=8,
+    length=TORSO_OBS,
     dtype=float,
   )
-  for i in range(8):
+  for i in range(TORSO_OBS):
     obs_out[w, i] = wp.clamp(o[i], -OBS_CLIP, OBS_CLIP)
   njoint = joint_qposadr.shape[0]
   for j in range(njoint):
     rel = joint_relative_pos(qpos_in[w, joint_qposadr[j]], joint_lower[j], joint_upper[j])
-    obs_out[w, 8 + 2 * j] = wp.clamp(rel, -OBS_CLIP, OBS_CLIP)
-    obs_out[w, 9 + 2 * j] = wp.clamp(0.1 * qvel_in[w, joint_dofadr[j]], -OBS_CLIP, OBS_CLIP)
+    obs_out[w, TORSO_OBS + 2 * j] = wp.clamp(rel, -OBS_CLIP, OBS_CLIP)
+    obs_out[w, TORSO_OBS + 1 + 2 * j] = wp.clamp(0.1 * qvel_in[w, joint_dofadr[j]], -OBS_CLIP, OBS_CLIP)
   nfeet = feet_contact_in.shape[1]
-  base = 8 + 2 * njoint
+  base = TORSO_OBS + 2 * njoint
   for f in range(nfeet):
     obs_out[w, base + f] = feet_contact_in[w, f]
   b = behaviour_in[w]

@@ -75,7 +75,8 @@ def replay(path: str, out: str | None, device: str, episodes: int, draw: bool) -
   from warpevo import analysis, descriptors
   from warpevo.config import from_dict
   from warpevo.envs import BEHAVIOURS, get_env
-  from warpevo.rollout import Rollout, Trajectory, policy_network
+  from warpevo.envs.layout import policy_network
+  from warpevo.rollout import Rollout, Trajectory
   from warpevo.trainer import post_seeds
 
   rec = read(path)

@@ -5,7 +5,8 @@ its reference code (evorobotpy with pybullet's HopperBulletEnv / AntBulletEnv an
 changes), as docs/protocol.md states them.
 
 An ``EnvSpec`` is data the host code reads to build the MuJoCo model and to fill the kernels' model
-arguments; adding an environment is one MJCF file in models/ and one entry in ``ENVS``.
+arguments (``warpevo.envs.layout`` reads the rest off the compiled model); adding an environment is one
+MJCF file in models/ and one entry in ``ENVS``.
 """
 
 from __future__ import annotations
@@ -25,6 +26,7 @@ REWARD_ANT = 1
 REWARD_VARIANTS = ("paper", "reference_code", "in_place")
 """paper and reference_code are the study's; in_place (Hopper only) goes beyond it (``reward_weights``)."""
 BEHAVIOURS = 2
+TORSO_OBS = 8  # the torso's observation values, before the joints' (docs/protocol.md, "Observation")
 BEHAVIOUR_VALUE = 5.0  # the behaviour inputs: (5, 0) for behaviour 1, (0, 5) for behaviour 2
 
 
@@ -33,7 +35,7 @@ class EnvSpec:
   """One robot and task. Lengths in metres, angles in radians."""
 
   name: str
-  xml: str  # file in warpevo/models
+  xml: str  # file in warpevo/envs/models
   root_kind: int
   torso: str  # body whose pose the observation and rewards use
   feet: tuple[str, ...]  # geoms whose floor contact is observed, in observation order
@@ -45,7 +47,7 @@ class EnvSpec:
   target: tuple[float, float] = (1000.0, 0.0)
 
   def model_xml(self) -> str:
-    return resources.files("warpevo.models").joinpath(self.xml).read_text()
+    return resources.files("warpevo.envs.models").joinpath(self.xml).read_text()
 
 
 HOPPER = EnvSpec(
