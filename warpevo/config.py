@@ -44,10 +44,10 @@ class PhysicsConfig:
   iterations: int = 10
   """Constraint solver iterations per substep."""
   ls_iterations: int = 40
-  """Line-search iterations per solver iteration. At 20 (the study's runs) the line search of MuJoCo-Warp 4.0
-  and 4.2 alike runs out before converging in about half of the trained Hoppers' episodes; at 40 in none, at
-  the same solver iterations and returns and about the same cost (BENCHMARKS.md, "The line search"). An
-  episode that still hits the cap is counted (``ls_limit`` in the log and the progress line), not failed."""
+  """Line-search iterations per solver iteration. At the study's 20 the line search often runs out before it
+  converges in a trained Hopper's episodes; 40 lets it converge at about the same cost and returns
+  (BENCHMARKS.md, "The line search"). An episode that still hits the cap is counted (``ls_limit`` in the log
+  and the progress line), not failed."""
   timestep: float = 0.004125
   """Physics substep in seconds (pybullet's)."""
   substeps: int = 4
@@ -90,9 +90,8 @@ class ESConfig:
   """Adam stepsize."""
   lr_decay: float = 1.0
   """Adam step t takes the stepsize lr·lr_decay^(t−1): 1 keeps it constant (the study); below 1 it shrinks
-  every generation (a schedule: large steps while the behaviours are found, smaller ones to refine them; on
-  the Hopper 0.99 climbed no faster than a constant lr 0.1 and kept one behaviour traded for the other,
-  BENCHMARKS.md)."""
+  every generation (a schedule: large steps while the behaviours are found, smaller ones to refine them;
+  how it did on the Hopper: BENCHMARKS.md)."""
   beta1: float = 0.9
   """Adam's first-moment decay."""
   beta2: float = 0.999
@@ -103,8 +102,8 @@ class ESConfig:
   """Added to the update direction as weight_decay·θ."""
   rank_within: str = "all"
   """Centered ranks over every candidate (all, the study) or among the episodes of the same behaviour,
-  averaged over a candidate's episodes (behaviour: each behaviour weighs the same in the update; on the
-  Hopper it climbed slower and did not stop one behaviour being traded for the other, BENCHMARKS.md)."""
+  averaged over a candidate's episodes (behaviour: each behaviour weighs the same in the update, so neither
+  can be traded for the other unseen; how it did on the Hopper: BENCHMARKS.md)."""
   normalizer_fraction: float = 0.01
   """Fraction of episodes whose observations update the normaliser (the study: ~1%)."""
   normalizer_all: bool = False
@@ -124,22 +123,21 @@ class RolloutConfig:
   overlap: bool | None = None
   """When slots finish, launch the batch's next ``check_every`` control steps before the host takes their ES
   steps and uploads their next generation, so the GPU runs the other slots meanwhile; a refilled slot then
-  starts one check later (results do not depend on it). null: on for CUDA (11 Hopper replications on an
-  H100: 15% less time per generation early in training, ~4% more steps/s late; BENCHMARKS.md), off on the
-  CPU (whose launches run in the calling thread: nothing overlaps, the later start only costs)."""
+  starts one check later (results do not depend on it). null: on for CUDA (measured in BENCHMARKS.md), off on
+  the CPU (whose launches run in the calling thread: nothing overlaps, the later start only costs)."""
   streams: int = 1
   """Split the replications into this many batches, each with its own rollout on its own CUDA stream, run in
   turn: while the host waits for one or takes its ES steps, the others' control steps run on the GPU (small
-  batches leave most of it idle). Capped at ``replications``; results do not depend on it. For the study's 11
-  Hopper replications 4 measured 24% slower than 1 on an H100 (BENCHMARKS.md): one batch costs a control
-  step's latency once, several pay it each."""
+  batches leave most of it idle). Capped at ``replications``; results do not depend on it. One batch pays a
+  control step's latency once, several pay it each, so more streams help only where that latency is small
+  against the work (BENCHMARKS.md)."""
   share: bool = True
   """With ``together=true``: share one batch (one rollout, one graph, one control step's latency) with the
   sweep's other jobs on the same device whose env, physics, rollout settings, hidden units and action noise
   match — whatever their strategy or network type (standard or gated in either split) — instead of a batch of
-  its own on its own CUDA stream. Needs ``streams`` 1; results do not depend on it. The study's four Hopper
-  conditions (20 replications each) shared one batch at 1.36× the steps/s of four batches on an H100
-  (BENCHMARKS.md); on the CPU, whose cost is compute per world, it saves nothing."""
+  its own on its own CUDA stream. Needs ``streams`` 1; results do not depend on it. On a GPU one batch pays one
+  control step's latency for all (BENCHMARKS.md); on the CPU, whose cost is compute per world, it saves
+  nothing."""
 
 
 @dataclass
@@ -170,13 +168,11 @@ class Config:
   every replication is checkpointed and the run exits unfinished (no summary.json); ``resume=RUN_DIR``
   continues it exactly. For jobs with a time limit (a SLURM slot, a short allocation)."""
   quiet: bool = False
-  """No per-generation progress lines."""
+  """No header, progress or summary lines on the terminal (they still go to the run dir's train.log)."""
   together: bool = False
   """Multirun (``-m``) with Hydra's basic launcher: run the sweep's jobs side by side in this one process
   instead of one after another — jobs whose physics match share one batch (``rollout.share``), the others'
-  trainers take turns, each on its own CUDA stream, so small jobs share the GPU (four jobs of the study's 11
-  Hopper replications, each its own batch: 2.38× the steps/s of one alone on an H100; the study's four
-  Hopper conditions in one batch: 1.36× their four batches; BENCHMARKS.md).
+  trainers take turns, each on its own CUDA stream, so small jobs share the GPU (BENCHMARKS.md).
   Results are as if run apart; progress lines are prefixed ``[job N]``."""
   checkpoint_every: int = 100
   """Generations between checkpoints in the log (and one at the end, and at a wall_limit or signal stop).

@@ -43,11 +43,6 @@ from .strategies import get_strategy
 POST_SEED_OFFSET = 100000
 
 
-def _args(x: dict[str, np.ndarray]) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
-  """A batch's inputs in the order of Rollout.upload's arguments."""
-  return (x["params"], x["behaviour"], x["reset_seed"], x["noise_seed"], x["world_group"], x["norm_mean"], x["norm_std"], x["collect"], x["active"])
-
-
 _SEED_MAX = 2**31 - 1
 
 
@@ -230,7 +225,8 @@ class Trainer:
     return Batch(Proposal(eps, behaviours, individuals), mean, std, rep.pending)
 
   def _empty_inputs(self) -> dict[str, np.ndarray]:
-    """Inputs with every world inactive and each replication's current normaliser."""
+    """Inputs with every world inactive and each replication's current normaliser, keyed by Rollout.upload's
+    parameter names."""
     n = self.rollout.nworld
     x: dict[str, np.ndarray] = {
       "params": np.zeros((n, self.net.nparam)),
@@ -337,10 +333,10 @@ class Trainer:
     return stats
 
   def _evaluate(self, x: dict[str, np.ndarray], trajectory: Trajectory | None = None) -> RolloutResult:
-    return self.rollout.evaluate(*_args(x), action_noise=self.cfg.network.action_noise, trajectory=trajectory)
+    return self.rollout.evaluate(**x, action_noise=self.cfg.network.action_noise, trajectory=trajectory)
 
   def _upload(self, x: dict[str, np.ndarray], columns: list[slice]) -> None:
-    self.rollout.upload(*_args(x), action_noise=self.cfg.network.action_noise, columns=columns)
+    self.rollout.upload(**x, action_noise=self.cfg.network.action_noise, columns=columns)
 
   def begin(self) -> bool:
     """Starts the next generation (and/or pending post-evaluation) of every active replication whose slot
