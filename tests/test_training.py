@@ -44,6 +44,27 @@ def test_strategy_assignments():
     get_strategy("pairs", 4)
 
 
+def test_es_name_picks_the_algorithm_the_trainer_runs(monkeypatch):
+  """es.name selects the module whose ask and tell every generation calls (ALGORITHMS, the one list that
+  validation also reads): a registered copy of OpenAI-ES is asked and told once a generation and trains the
+  run openai trains."""
+  import types
+
+  from warpevo import es
+
+  calls = []
+  probe = types.ModuleType("probe")
+  probe.ESState = openai.ESState
+  probe.ask = lambda *a: calls.append("ask") or openai.ask(*a)
+  probe.tell = lambda *a: calls.append("tell") or openai.tell(*a)
+  monkeypatch.setitem(es.ALGORITHMS, "probe", probe)
+  cfg = small()  # 3 generations
+  want = history(Trainer(cfg, "cpu"))
+  cfg.es.name = "probe"
+  assert history(Trainer(cfg, "cpu")) == want
+  assert calls.count("ask") == 3 and calls.count("tell") == 3
+
+
 @pytest.mark.parametrize("strategy", ["paired", "per_behaviour"])
 def test_rank_within_behaviour_reaches_the_update(strategy, monkeypatch):
   """es.rank_within=behaviour: the update gets each behaviour's episodes ranked apart (every behaviour's

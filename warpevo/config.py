@@ -203,8 +203,6 @@ def at_limit(entry: dict, config: dict) -> bool:
 NETWORK_TYPES = ("standard", "gated")
 GATED_SPLITS = ("paper", "reference_code")
 RANK_WITHIN = ("all", "behaviour")
-ES_ALGORITHMS = ("openai",)
-"""es.name's choices: the algorithms in warpevo/es/ the trainer can run (warpevo/conf/es/ has one file each)."""
 
 
 def _check(ok: bool, message: str) -> None:
@@ -225,7 +223,9 @@ def validate(cfg: Config) -> None:
   from .strategies import STRATEGIES  # the one list of strategies: their implementations
 
   _check(cfg.strategy.name in STRATEGIES, f"unknown strategy {cfg.strategy.name!r}; valid choices: {', '.join(STRATEGIES)}")
-  _check(cfg.es.name in ES_ALGORITHMS, f"unknown es.name {cfg.es.name!r}; valid choices: {', '.join(ES_ALGORITHMS)}")
+  from .es import ALGORITHMS  # the one list of ES algorithms: their modules (warpevo/conf/es/ has a file each)
+
+  _check(cfg.es.name in ALGORITHMS, f"unknown es.name {cfg.es.name!r}; valid choices: {', '.join(ALGORITHMS)}")
   positive = {
     "env.max_steps": cfg.env.max_steps,
     "physics.timestep": cfg.physics.timestep,

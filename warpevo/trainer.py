@@ -33,7 +33,7 @@ from . import descriptors
 from .config import Config, done_fraction
 from .envs import BEHAVIOURS, get_env
 from .envs.layout import policy_network
-from .es import openai, shaping
+from .es import ALGORITHMS, shaping
 from .es.normalizer import Normalizer
 from .log.arrays import encode
 from .network import NetworkSpec
@@ -93,7 +93,8 @@ class Replication:
     self.individuals = 2 * cfg.es.pairs + 1
     self.ntrain = self.individuals * self.strategy.episodes  # training episodes a generation
     self.rng = np.random.default_rng(seed)
-    self.es = openai.ESState.init(net.init(self.rng, cfg.network.init_norm_hidden, cfg.network.init_norm_out))
+    self.algorithm = ALGORITHMS[cfg.es.name]  # es.name's module: its ESState, ask and tell
+    self.es = self.algorithm.ESState.init(net.init(self.rng, cfg.network.init_norm_hidden, cfg.network.init_norm_out))
     self.norm = Normalizer.init(net.nin, cfg.es.normalizer_var_floor)
     self.post_reset_seed, self.post_noise_seed = post_seeds(seed, cfg.strategy.post_episodes)
     self.generation = 0
@@ -219,7 +220,7 @@ class Trainer:
     mean, std = rep.norm.mean, rep.norm.std
     if not rep.training:
       return Batch(None, mean, std, rep.pending)
-    eps, candidates = openai.ask(rep.es, rep.rng, rep.cfg.es)
+    eps, candidates = rep.algorithm.ask(rep.es, rep.rng, rep.cfg.es)
     behaviours = rep.strategy.assign(rep.rng, rep.cfg.es.pairs)
     individuals = np.vstack([candidates, rep.es.theta[None]])
     return Batch(Proposal(eps, behaviours, individuals), mean, std, rep.pending)
@@ -290,7 +291,7 @@ class Trainer:
     rep.failed_in_a_row = 0 if es_step else rep.failed_in_a_row + 1
     if es_step:
       utility = shaping.utilities(cand, ep_returns[:-1], p.behaviours[:-1], rep.cfg.es.rank_within)
-      rep.es = openai.tell(rep.es, p.eps, utility, rep.cfg.es)
+      rep.es = rep.algorithm.tell(rep.es, p.eps, utility, rep.cfg.es)
       collected = self.x["collect"][lo:mid].astype(bool)
       rep.norm.add(res.obs_sum[lo:mid][collected].sum(0), res.obs_sumsq[lo:mid][collected].sum(0), res.obs_count[lo:mid][collected].sum())
     rep.generation += 1
