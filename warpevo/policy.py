@@ -17,7 +17,8 @@ import math
 import numpy as np
 
 from .config import from_dict
-from .envs import BEHAVIOUR_VALUE, BEHAVIOURS
+from .envs import BEHAVIOUR_VALUE, BEHAVIOURS, get_env
+from .envs.layout import policy_network
 from .log.reader import read
 from .network import NetworkSpec
 from .policies import best_policy
@@ -64,9 +65,10 @@ class Policy:
     best = best_policy(rec)
     if best is None:
       raise ValueError(f"{str(path)!r} holds no post-evaluated policy yet")
-    cfg, nin, nparam = from_dict(rec.run["config"]), rec.run["nobs"], rec.run["nparam"]
-    h = cfg.network.hidden
-    net = NetworkSpec.build(cfg.network, nin, (nparam - h * nin - h) // (h + 1))  # nparam = h·nin + h + nout·(h + 1)
+    cfg = from_dict(rec.run["config"])
+    net = policy_network(get_env(cfg.env.name), cfg.physics, cfg.network)  # as training built it
+    if (net.nin, net.nparam) != (rec.run["nobs"], rec.run["nparam"]):
+      raise ValueError(f"{str(path)!r} logs a {rec.run['nobs']}-input, {rec.run['nparam']}-parameter network; its config builds {net.nin}, {net.nparam}")
     theta, mean, std, fitness = best
     return Policy(cfg.env.name, net, theta, mean, std, float(fitness))
 

@@ -172,7 +172,6 @@ def train(config: Config | Sequence[str] = (), out_dir: str | None = None) -> li
     if bad := next((a for a in args if a in ("-m", "--multirun") or a.startswith(("hydra.", "resume="))), None):
       raise ValueError(f"warpevo.train runs one new run: {bad!r} is warpevo-train's (sweeps, hydra.*, resume=); give the directory as out_dir")
     cfg = check_overrides(args)
-  validate(cfg)
   out_dir = out_dir or time.strftime("runs/%Y-%m-%d/%H-%M-%S")
   if (state := rundir.holds(out_dir)) != rundir.NOTHING:
     raise ValueError(rundir.refusal(out_dir, state))
@@ -312,15 +311,19 @@ class Job:
   def finish(self) -> list[dict]:
     """Ends the run: the best policies' episodes, the summaries and summary.json — or, stopped by the wall
     limit or a signal, checkpoints and no summary (see _stop_unfinished). Returns the replications' summaries."""
+    try:
+      return self._finish()
+    finally:
+      self.messages.close()
+
+  def _finish(self) -> list[dict]:
     out_dir, runner, logs = self.out_dir, self.runner, self.logs
     if self.stop_reason is not None and any(rep.active for rep in runner.reps):
       summaries = _stop_unfinished(runner.reps, logs, self.checkpointed, self.stop_reason, self.messages, out_dir)
       if self.failure is not None:
         failed = f"{self.failure}; checkpointed: see the log's reasons, fix the physics or parameters and continue with resume={out_dir}"
         self.messages.log(f"error: {failed}", error=True)  # the terminal's line is warpevo-train's
-        self.messages.close()
         raise TrainingFailed(failed)
-      self.messages.close()
       return summaries
     episodes = runner.best_episodes()
     start_ns = time.time_ns()
@@ -340,7 +343,6 @@ class Job:
       self.messages.say(
         f"seed {s['seed']}: best {s['best_fitness']}, best post-evaluation {s['best_post_fitness']}, {s['steps']} steps, {s['generations']} generations, {s['wall_time']:.1f} s"
       )
-    self.messages.close()
     return summaries
 
 
@@ -576,14 +578,11 @@ def main() -> None:
     _app()
     if TOGETHER:
       _run_together()
-  if FAILED_JOBS:
-    print(f"warpevo-train: {len(FAILED_JOBS)} job(s) failed (the others' results are complete):", file=sys.stderr)
-    for job in FAILED_JOBS:
-      print(f"  {job}", file=sys.stderr)
-  if WORKERS_STOPPED:
-    print(f"warpevo-train: {len(WORKERS_STOPPED)} job(s) stopped by a signal, checkpointed and unfinished:", file=sys.stderr)
-    for job in WORKERS_STOPPED:
-      print(f"  {job}", file=sys.stderr)
+  for jobs, what in ((FAILED_JOBS, "failed (the others' results are complete)"), (WORKERS_STOPPED, "stopped by a signal, checkpointed and unfinished")):
+    if jobs:
+      print(f"warpevo-train: {len(jobs)} job(s) {what}:", file=sys.stderr)
+      for job in jobs:
+        print(f"  {job}", file=sys.stderr)
   if STOP.signum is not None and (STOPPED or WORKERS_STOPPED):
     raise SystemExit(128 + STOP.signum)
   if FAILED_JOBS or WORKERS_STOPPED:
