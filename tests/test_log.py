@@ -301,7 +301,7 @@ def test_report_behaviours_classifies_every_replications_best_policy(runs, tmp_p
 
   assert report.main([str(runs), "--out", str(tmp_path), "--behaviours", "--episodes", "2"]) == 0
   text = (tmp_path / "report.md").read_text()
-  groups = report.collect([str(runs)])
+  groups, _ = report.collect([str(runs)])
   for key, recs in groups.items():
     r = behaviours.replay_condition(recs, 2, "cpu")
     for b in range(2):

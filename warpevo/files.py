@@ -5,6 +5,8 @@ from __future__ import annotations
 
 import contextlib
 import os
+from collections.abc import Callable
+from typing import BinaryIO
 
 
 def sync(path: str) -> None:
@@ -23,15 +25,20 @@ def replace(tmp: str, path: str) -> None:
   sync(os.path.dirname(os.path.abspath(path)))
 
 
-def write_text(path: str, text: str) -> None:
-  """Writes ``text`` to ``path`` whole or not at all: a failed write (a full disk) leaves the old file and
-  no temporary one."""
+def write_with(path: str, fill: Callable[[BinaryIO], object]) -> None:
+  """Writes what ``fill`` writes into the open binary file it is given to ``path``, whole or not at all: a
+  failed write (a full disk) leaves the old file and no temporary one."""
   tmp = path + ".tmp"
   try:
-    with open(tmp, "w") as f:
-      f.write(text)
+    with open(tmp, "wb") as f:
+      fill(f)
     replace(tmp, path)
   except BaseException:
     with contextlib.suppress(OSError):
       os.remove(tmp)
     raise
+
+
+def write_text(path: str, text: str) -> None:
+  """Writes ``text`` to ``path`` whole or not at all (``write_with``)."""
+  write_with(path, lambda f: f.write(text.encode()))

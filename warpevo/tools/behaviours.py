@@ -36,9 +36,28 @@ class Behaviours:
   means: list[list[dict[str, float]]]  # [replication][command]: descriptor means
   episodes: int
 
+  def row(self, i: int) -> tuple:
+    """Replication i's part: (majority, counts, means, episodes), as ``joined`` takes them."""
+    return self.majority[i], self.counts[i], self.means[i], self.episodes
+
+  @staticmethod
+  def joined(env: str, rows: list[tuple]) -> Behaviours:
+    """The replications' ``row``s as one condition's."""
+    return Behaviours(env, [r[0] for r in rows], [r[1] for r in rows], [r[2] for r in rows], rows[0][3])
+
   def performing(self, command: int) -> int:
     """Replications whose policy performs `command` as named."""
     return sum(m[command] == descriptors.COMMANDED[self.env][command] for m in self.majority)
+
+
+def of_condition(recs: list[RunRecord], stored: dict[str, tuple], episodes: int, device: str) -> Behaviours:
+  """What a condition's policies do: as a dataset stored it, where it holds every replication's replay at
+  `episodes` episodes per command (replayed with replay_condition's seed, the same episodes), else
+  replayed."""
+  rows = [stored.get(r.path) for r in recs]
+  if all(row is not None and row[3] == episodes for row in rows):
+    return Behaviours.joined(recs[0].config["env"]["name"], rows)
+  return replay_condition(recs, episodes, device)
 
 
 def replay_condition(recs: list[RunRecord], episodes: int, device: str, seed: int = 0) -> Behaviours:
@@ -138,7 +157,7 @@ def typical(groups: dict[tuple, list[RunRecord]], label, out: Path, episodes: in
   for key, recs in groups.items():
     rec = sorted(recs, key=lambda r: float(r.best_post_fitness or 0.0))[len(recs) // 2]  # collect keeps only post-evaluated ones
     name = "typical_" + re.sub(r"[^A-Za-z0-9._-]+", "-", "_".join(k for k in key if k))
-    res = replay.replay(rec.path, str(out / name), "cpu", episodes, True)
+    res = replay.replay(rec, str(out / name), "cpu", episodes, True)
     did = [", ".join(f"{c} {k}" for c, k in s["classes"].items() if k) for s in res["behaviours"]]
     figs = ", ".join(f"[{f.removesuffix('.png')}]({name}/{f})" for f in ("behaviour_1.png", "behaviour_2.png"))
     lines.append(f"| {label(key)} | {rec.path} | {rec.best_post_fitness:.2f} | {did[0]} | {did[1]} | {figs} |")

@@ -22,7 +22,7 @@ os.environ.setdefault("MUJOCO_GL", "egl")  # read when mujoco is first imported:
 
 import numpy as np
 
-from warpevo.log.reader import read
+from warpevo.log.reader import RunRecord, read
 from warpevo.policies import best_policy
 
 FRAMES = 8  # filmstrip frames
@@ -71,7 +71,9 @@ def heatmap(usage: dict, path: Path) -> None:
   plt.close(fig)
 
 
-def replay(path: str, out: str | None, device: str, episodes: int, draw: bool) -> dict:
+def replay(run: str | RunRecord, out: str | None, device: str, episodes: int, draw: bool) -> dict:
+  """Replays `run` (a log's path, or a record: a dataset's) for `episodes` episodes per behaviour on `device`;
+  the result printed by main and written to ``replay.json`` in `out`, with the figures if `draw`."""
   from warpevo import analysis, descriptors
   from warpevo.config import from_dict
   from warpevo.envs import BEHAVIOURS, get_env
@@ -79,7 +81,8 @@ def replay(path: str, out: str | None, device: str, episodes: int, draw: bool) -
   from warpevo.rollout import Rollout, Trajectory
   from warpevo.trainer import post_seeds
 
-  rec = read(path)
+  rec = read(run) if isinstance(run, str) else run
+  path = rec.path
   if rec.run is None:
     raise ValueError(f"{path!r} is not a readable warpevo run log ({rec.truncated})")
   policy = best_policy(rec)
@@ -123,7 +126,7 @@ def replay(path: str, out: str | None, device: str, episodes: int, draw: bool) -
     "separation_activation": analysis.separation(usage["activation"]),
     "separation_gate": analysis.separation(usage["gate"]) if "gate" in usage else None,
   }
-  outdir = Path(out) if out else Path(path).parent / f"replay_seed_{rec.run['seed']}"
+  outdir = Path(out) if out else Path(path.split("#")[0]).parent / f"replay_seed_{rec.run['seed']}"
   outdir.mkdir(parents=True, exist_ok=True)
   heatmap(usage, outdir / "modularity.png")
   if draw:

@@ -35,6 +35,7 @@ os.environ.setdefault("MUJOCO_GL", "egl")  # --best and --behaviours render: rea
 
 import numpy as np  # noqa: E402
 
+from warpevo import dataset
 from warpevo.envs import BEHAVIOURS
 from warpevo.log.reader import RunRecord, read
 from warpevo.resume import RESUMABLE, flat
@@ -61,15 +62,23 @@ def cells(key: tuple) -> str:
   return f"{key[0]} | {key[1]} | {key[2]}" + (f" ({key[3]})" if key[3] else "")
 
 
-def collect(dirs: list[str]) -> dict[tuple, list[RunRecord]]:
-  """The replications under ``dirs`` (those with a post-evaluation), by condition (``group``)."""
-  recs = []
+def collect(dirs: list[str]) -> tuple[dict[tuple, list[RunRecord]], dict[str, tuple]]:
+  """The replications under ``dirs`` — run logs (``seed_*.mcap``) and datasets (``*.npz``,
+  warpevo.dataset) — with a post-evaluation, by condition (``group``); and what the datasets store of what
+  their replications' policies do (``behaviours.Behaviours.row`` by record path)."""
+  recs, stored = [], {}
   for d in dirs:
-    for p in [Path(d)] if Path(d).is_file() else sorted(Path(d).rglob("seed_*.mcap")):
+    paths = [Path(d)] if Path(d).is_file() else sorted([*Path(d).rglob("seed_*.mcap"), *Path(d).rglob("*.npz")])
+    for p in paths:
+      if p.suffix == ".npz":
+        some, behaviours = dataset.read(str(p))
+        stored.update({r.path: behaviours.row(i) for i, r in enumerate(some)} if behaviours else {})
+        recs += some
+        continue
       rec = read(str(p))
       if rec.run is not None and rec.best_post_fitness is not None:
         recs.append(rec)
-  return group(recs)
+  return group(recs), stored
 
 
 def group(recs: list[RunRecord]) -> dict[tuple, list[RunRecord]]:
@@ -189,7 +198,7 @@ def best_policies(groups: dict, out: Path, episodes: int = 8) -> list[str]:
   for key, recs in groups.items():
     best = max(recs, key=lambda r: r.best_post_fitness)
     name = "best_" + re.sub(r"[^A-Za-z0-9._-]+", "-", "_".join(k for k in key if k))
-    res = replay.replay(best.path, str(out / name), "cpu", episodes, True)
+    res = replay.replay(best, str(out / name), "cpu", episodes, True)
     m = res["behaviour_matrix"]
     sep = f"{res['separation_activation']:.3f}" + ("" if res["separation_gate"] is None else f" (gates {res['separation_gate']:.3f})")
     figs = ", ".join(f"[{f.removesuffix('.png')}]({name}/{f})" for f in ("behaviour_1.png", "behaviour_2.png", "modularity.png"))
@@ -306,14 +315,21 @@ def main(argv: list[str] | None = None) -> int:
   if missing:
     print(f"warpevo-report: error: no such file or directory: {missing[0]!r}", file=sys.stderr)
     return 2
-  groups, short = collect(a.dirs), []
+  try:
+    (groups, stored), short = collect(a.dirs), []
+  except ValueError as e:
+    print(f"warpevo-report: error: {e}", file=sys.stderr)
+    return 2
   if a.steps is not None:
     cut = {key: [(r, r.at_steps(a.steps)) for r in recs] for key, recs in groups.items()}
     short = [r.path for pairs in cut.values() for r, c in pairs if c is None]
     kept = {key: [c for _, c in pairs if c is not None and c.best_post_fitness is not None] for key, pairs in cut.items()}
     groups = {key: recs for key, recs in kept.items() if recs}
   if not groups:
-    print(f"warpevo-report: error: no warpevo run logs (seed_*.mcap) with a post-evaluation under {', '.join(map(repr, a.dirs))}", file=sys.stderr)
+    print(
+      f"warpevo-report: error: no warpevo run logs (seed_*.mcap) or datasets (*.npz) with a post-evaluation under {', '.join(map(repr, a.dirs))}",
+      file=sys.stderr,
+    )
     return 2
   out = Path(a.out or (Path(a.dirs[0]) if Path(a.dirs[0]).is_dir() else Path(a.dirs[0]).parent) / "report")
   out.mkdir(parents=True, exist_ok=True)
@@ -322,7 +338,7 @@ def main(argv: list[str] | None = None) -> int:
   if a.behaviours:
     from warpevo.tools import behaviours
 
-    results = {key: behaviours.replay_condition(recs, a.episodes, a.device) for key, recs in groups.items()}
+    results = {key: behaviours.of_condition(recs, stored, a.episodes, a.device) for key, recs in groups.items()}
     keys = list(groups)
     pairs = [(x, y) for i, x in enumerate(keys) for y in keys[i + 1 :] if x[0] == y[0]]
     extra += behaviours.tables(results, label, pairs) + behaviours.typical(groups, label, out, a.episodes)
