@@ -85,3 +85,5 @@ def test_export_dataset_errors(run_dir, tmp_path, capsys):
   np.savez(bad, theta=np.zeros(3))
   assert report.main([str(bad)]) == 2
   assert "is not a warpevo dataset" in capsys.readouterr().err
+  assert report.main([str(tmp_path), "--out", str(tmp_path / "r2")]) == 0  # in a dir, an npz of another kind is passed over
+  assert "| hopper | standard | paired | 3 |" in (tmp_path / "r2" / "report.md").read_text()

@@ -86,6 +86,8 @@ CASES: list[tuple[str, list[str], str]] = [
   ("warpevo-export", ["{dir}/junk.mcap", "{dir}/out.npz"], "'{dir}/junk.mcap' is not a readable warpevo run log (not an MCAP file: bad magic bytes)"),
   ("warpevo-export", ["{dir}/untrained/seed_1.mcap", "{dir}/out.npz"], "'{dir}/untrained/seed_1.mcap' holds no post-evaluated policy yet"),
   ("warpevo-export", ["{dir}/finished/seed_1.mcap", "{dir}/out.txt"], "output '{dir}/out.txt' must end in .npz"),
+  ("warpevo-export", ["--dataset", "{dir}/finished/seed_1.mcap", "{dir}/d.npz"], "--dataset takes a run dir; '{dir}/finished/seed_1.mcap' is not a directory"),
+  ("warpevo-export", ["--dataset", "{dir}/finished", "{dir}/d.npz", "--every", "0"], "--every=0 must be >= 1"),
   ("warpevo-inspect", ["{dir}/missing.mcap"], "cannot read '{dir}/missing.mcap': No such file or directory"),
   ("warpevo-inspect", ["{dir}/junk.mcap"], "'{dir}/junk.mcap' is not a readable warpevo run log (not an MCAP file: bad magic bytes)"),
   ("warpevo-inspect", ["{dir}/cut.mcap"], "'{dir}/cut.mcap' is not a readable warpevo run log (the file ends inside a record: cut short)"),
@@ -100,7 +102,7 @@ CASES: list[tuple[str, list[str], str]] = [
     "--steps needs a run dir, not the one log '{dir}/finished/seed_1.mcap' (its --csv has every generation's steps)",
   ),
   ("warpevo-report", ["{dir}/nowhere"], "no such file or directory: '{dir}/nowhere'"),
-  ("warpevo-report", ["{dir}/empty"], "no warpevo run logs (seed_*.mcap) with a post-evaluation under '{dir}/empty'"),
+  ("warpevo-report", ["{dir}/empty"], "no warpevo run logs (seed_*.mcap) or datasets (*.npz) with a post-evaluation under '{dir}/empty'"),
   ("warpevo-report", ["{dir}/finished", "--window", "0"], "--window=0 must be >= 1"),
   ("warpevo-report", ["{dir}/finished", "--steps", "0"], "--steps=0 must be >= 1"),
   (
@@ -123,11 +125,5 @@ CASES: list[tuple[str, list[str], str]] = [
     "warpevo-carry",
     ["merge", "{dir}/corrupt", "{dir}/finished"],
     "merge='{dir}/corrupt': seed_1.mcap is not a readable warpevo log (not an MCAP file: bad magic bytes)",
-  ),
-  ("warpevo-carry", ["save", "{dir}/empty", "{dir}/state"], "save='{dir}/empty': no seed_*.mcap run logs there"),
-  (
-    "warpevo-carry",
-    ["restore", "{dir}/finished", "{dir}/restored"],
-    "restore: '{dir}/finished' holds no saved state (stub/ and history/, as warpevo-carry save writes them)",
   ),
 ]

@@ -105,6 +105,15 @@ def write(path: str, recs: list[RunRecord], behaviours=None, every: int = EVERY,
   write_with(path, lambda f: np.savez_compressed(f, **arrays))
 
 
+def is_dataset(path: str) -> bool:
+  """Whether `path` is a dataset file (an exported policy, say, is another npz)."""
+  try:
+    with np.load(path, allow_pickle=False) as z:
+      return "format" in z.files and str(z["format"]) == FORMAT
+  except (OSError, ValueError):
+    return False
+
+
 def read(path: str):
   """(records, behaviours or None) from a dataset file: each replication as a ``RunRecord`` whose run,
   kept generations and summary are the dataset's (``path`` ``FILE#seed_<seed>``), so that everything that

@@ -19,8 +19,14 @@ from warpevo.policy import Policy
 
 
 def _policy(run: str, out: str) -> str:
-  policy = Policy.load(run)
-  policy.save(out)
+  try:
+    policy = Policy.load(run)
+  except OSError as e:
+    raise ValueError(f"cannot read {run!r}: {e.strerror}") from None
+  try:
+    policy.save(out)
+  except OSError as e:
+    raise ValueError(f"cannot write {out!r}: {e.strerror}") from None
   net = policy.net
   return (
     f"{out}: {policy.env} policy, {policy.obs_size} observations + behaviour inputs → {net.nhidden} hidden ({net.ngated} gated) → {net.nout} actions;"
@@ -68,7 +74,7 @@ def main(argv: list[str] | None = None) -> int:
       return error(f"--{name}={getattr(a, name)} must be >= {low}")
   try:
     line = _dataset(a.run, a.out, a.episodes, a.every, a.tail) if a.dataset else _policy(a.run, a.out)
-  except OSError as e:
+  except OSError as e:  # the dataset's files
     return error(f"cannot read or write {e.filename!r}: {e.strerror}")
   except ValueError as e:
     return error(str(e))

@@ -63,13 +63,13 @@ def cells(key: tuple) -> str:
 
 
 def collect(dirs: list[str]) -> tuple[dict[tuple, list[RunRecord]], dict[str, tuple]]:
-  """The replications under ``dirs`` — run logs (``seed_*.mcap``) and datasets (``*.npz``,
-  warpevo.dataset) — with a post-evaluation, by condition (``group``); and what the datasets store of what
+  """The replications under ``dirs`` — run logs (``seed_*.mcap``) and datasets (``*.npz`` files that are
+  warpevo.dataset's; a file named directly must be one) — with a post-evaluation, by condition (``group``); and what the datasets store of what
   their replications' policies do (``behaviours.Behaviours.row`` by record path)."""
   recs, stored = [], {}
   for d in dirs:
-    paths = [Path(d)] if Path(d).is_file() else sorted([*Path(d).rglob("seed_*.mcap"), *Path(d).rglob("*.npz")])
-    for p in paths:
+    found = sorted([*Path(d).rglob("seed_*.mcap"), *(p for p in Path(d).rglob("*.npz") if dataset.is_dataset(str(p)))])
+    for p in [Path(d)] if Path(d).is_file() else found:
       if p.suffix == ".npz":
         some, behaviours = dataset.read(str(p))
         stored.update({r.path: behaviours.row(i) for i, r in enumerate(some)} if behaviours else {})
