@@ -34,7 +34,7 @@ def test_cuda_graph_matches_eager_launches(env):
 
 def test_cuda_graph_replays_and_stops_early():
   """Repeats of the same episodes on the GPU are not bit-identical (MJWarp orders contacts and sums with
-  atomics; its DeterminismType.ALL did not change that in mujoco-warp 4.0.0, run 2 in BENCHMARKS.md):
+  atomics; its DeterminismType.ALL did not change that in mujoco-warp 4.0.0, BENCHMARKS.md "GPU repeatability"):
   returns agree to 0.5% (measured on an H100: up to 0.4% and 0.11 absolute over 256 falling Hoppers)."""
   n = 256
   r = make_rollout("hopper", n, max_steps=500, device="cuda:0")

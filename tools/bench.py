@@ -197,7 +197,7 @@ def throughput(env_name: str, nworld: int, device: str, steps: int, repeats: int
   emit(case, "noop_ms_per_control_step", 1e3 * sec_noop)
   emit(case, "launch_share", sec_noop / sec_rollout)
   # The per-stage tree: each stage timed alone. Physics alone continues from the last state with the last
-  # controls held — the baseline of runs 1–2 in BENCHMARKS.md; held controls let MJWarp's solver converge in
+  # controls held — the baseline of the earliest runs in BENCHMARKS.md's history; held controls let MJWarp's solver converge in
   # fewer iterations, so that baseline is cheaper than the physics the rollout runs.
   stages = stage_costs(r, device, steps, repeats)
   emit(case, "ratio_held_controls", stages["physics"] / sec_rollout)
