@@ -87,3 +87,24 @@ def test_export_dataset_errors(run_dir, tmp_path, capsys):
   assert "is not a warpevo dataset" in capsys.readouterr().err
   assert report.main([str(tmp_path), "--out", str(tmp_path / "r2")]) == 0  # in a dir, an npz of another kind is passed over
   assert "| hopper | standard | paired | 3 |" in (tmp_path / "r2" / "report.md").read_text()
+
+
+def test_the_study_page_is_the_report_of_the_study_dataset(tmp_path):
+  """docs/study.md's rows for strategy 1's Hopper condition are what warpevo-report prints from
+  study/hopper_per_behaviour_standard.npz alone (fitness, returns and falls by behaviour, what the policies do)."""
+  from pathlib import Path
+
+  root = Path(__file__).resolve().parents[1]
+  assert (
+    report.main([str(root / "study" / "hopper_per_behaviour_standard.npz"), "--out", str(tmp_path), "--behaviours", "--episodes", "8", "--below", "70", "300"])
+    == 0
+  )
+  rows = [
+    line
+    for line in (tmp_path / "report.md").read_text().splitlines()
+    if line.startswith(("| hopper | standard | per_behaviour |", "| hopper / standard / per_behaviour | "))
+  ]
+  page = (root / "docs" / "study.md").read_text()
+  assert len(rows) == 5  # fitness, returns by behaviour, two commands, the typical replication
+  for row in rows[:4]:
+    assert row in page

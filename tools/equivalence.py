@@ -35,9 +35,10 @@ from warpevo.rollout import REASONS
 
 
 def run_name(path: str) -> str:
-  """A run's name in the files: the directory's own name, or its parent's for a ``stub`` directory."""
+  """A run's name in the files: the directory's own name (its parent's for a ``stub`` directory) or the
+  dataset file's stem, so that study/*.npz pair with the study's run dirs of the same names."""
   p = Path(path)
-  return p.parent.name if p.name == "stub" else p.name
+  return p.parent.name if p.name == "stub" else p.stem if p.suffix == ".npz" else p.name
 
 
 def replay(runs: list[str], episodes: int, seed: int, device: str) -> dict:
@@ -115,7 +116,7 @@ def main(argv: list[str] | None = None) -> int:
   p = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
   sub = p.add_subparsers(dest="command", required=True)
   rp = sub.add_parser("replay", help="replay every run's best policies and write a JSON file")
-  rp.add_argument("runs", nargs="+", help="run dirs (or stub dirs) with post-evaluated policies")
+  rp.add_argument("runs", nargs="+", help="run dirs, stub dirs or dataset files (study/*.npz) with post-evaluated policies")
   rp.add_argument("--episodes", type=int, default=10, help="episodes per behaviour and policy")
   rp.add_argument("--seed", type=int, default=0, help="seed of the initial conditions and action noise")
   rp.add_argument("--device", default="auto")

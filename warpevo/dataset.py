@@ -32,6 +32,7 @@ function: these keep its curve exact).
 from __future__ import annotations
 
 import json
+from typing import Any
 
 import numpy as np
 
@@ -70,24 +71,26 @@ def _value(x) -> float:
 def write(path: str, recs: list[RunRecord], behaviours=None, every: int = EVERY, tail: int = TAIL) -> None:
   """Writes `recs` (one condition's finished replications) and optionally their replayed ``behaviours``
   (a ``warpevo.tools.behaviours.Behaviours`` in the same order) to `path`; atomic (``warpevo.files``)."""
-  policies = []
+  policies, runs, summaries = [], [], []
   for rec in recs:
     policy = best_policy(rec)
-    if rec.summary is None or policy is None:
+    if rec.summary is None or rec.run is None or policy is None:
       raise ValueError(f"{rec.path}: not a finished run (no summary): a dataset holds results")
     policies.append(policy)
+    runs.append(rec.run)
+    summaries.append(rec.summary)
   rows = [kept(rec.generations, every, tail) for rec in recs]
   gens = [rec.generations[i] for rec, idx in zip(recs, rows) for i in idx]
-  arrays = {
+  arrays: dict[str, Any] = {
     "format": np.array(FORMAT),
     "configs": np.array(json.dumps([rec.config for rec in recs])),
-    "versions": np.array(json.dumps([rec.run.get("versions", {}) for rec in recs])),
-    "seed": np.array([rec.run["seed"] for rec in recs], np.int64),
-    "steps": np.array([rec.summary["steps"] for rec in recs], np.int64),
-    "generations": np.array([rec.summary["generations"] for rec in recs], np.int64),
-    "best_post_generation": np.array([rec.summary["best_post_generation"] for rec in recs], np.int64),
-    "best_post_fitness": np.array([rec.summary["best_post_fitness"] for rec in recs], np.float64),
-    "wall_time": np.array([rec.summary["wall_time"] for rec in recs], np.float64),
+    "versions": np.array(json.dumps([run.get("versions", {}) for run in runs])),
+    "seed": np.array([run["seed"] for run in runs], np.int64),
+    "steps": np.array([s["steps"] for s in summaries], np.int64),
+    "generations": np.array([s["generations"] for s in summaries], np.int64),
+    "best_post_generation": np.array([s["best_post_generation"] for s in summaries], np.int64),
+    "best_post_fitness": np.array([s["best_post_fitness"] for s in summaries], np.float64),
+    "wall_time": np.array([s["wall_time"] for s in summaries], np.float64),
     "theta": np.stack([p[0] for p in policies]),
     "norm_mean": np.stack([p[1] for p in policies]),
     "norm_std": np.stack([p[2] for p in policies]),

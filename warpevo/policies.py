@@ -39,9 +39,14 @@ def best_policy(rec: RunRecord) -> tuple[np.ndarray, np.ndarray, np.ndarray, flo
 
 
 def best_policies(run_dir: str) -> tuple[Config, NetworkSpec, list[Params]]:
-  """A run's config, network and each replication's best post-evaluation policy, by seed; replications
-  without one are left out."""
-  records = resume.load(run_dir)
+  """A run's (a run dir's or a dataset file's: warpevo.dataset) config, network and each replication's best
+  post-evaluation policy, by seed; replications without one are left out."""
+  if run_dir.endswith(".npz"):
+    from warpevo import dataset
+
+    records = {rec.run["seed"]: rec for rec in dataset.read(run_dir)[0]}
+  else:
+    records = resume.load(run_dir)
   cfg = from_dict(next(iter(records.values())).config)
   net = policy_network(get_env(cfg.env.name), cfg.physics, cfg.network)
   best = [policy[:3] for _, rec in sorted(records.items()) if (policy := best_policy(rec)) is not None]

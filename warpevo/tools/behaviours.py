@@ -54,8 +54,8 @@ def of_condition(recs: list[RunRecord], stored: dict[str, tuple], episodes: int,
   """What a condition's policies do: as a dataset stored it, where it holds every replication's replay at
   `episodes` episodes per command (replayed with replay_condition's seed, the same episodes), else
   replayed."""
-  rows = [stored.get(r.path) for r in recs]
-  if all(row is not None and row[3] == episodes for row in rows):
+  rows = [row for r in recs if (row := stored.get(r.path)) is not None and row[3] == episodes]
+  if len(rows) == len(recs):
     return Behaviours.joined(recs[0].config["env"]["name"], rows)
   return replay_condition(recs, episodes, device)
 
