@@ -73,6 +73,6 @@ def one_done_at_resume(cfg, device: str):
   early.run()
   t = Trainer(cfg, device)
   for rep, src in zip(t.reps, (early.reps[0], full.reps[1], early.reps[2]), strict=True):
-    checkpoint.restore(rep, checkpoint.to_message(src))
-    rep.training = not rep.out_of_budget()
+    rep.restore(checkpoint.from_message(checkpoint.to_message(src.state), rep.state))
+    rep.state.training = not rep.out_of_budget()
   return t, full

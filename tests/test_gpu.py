@@ -52,7 +52,7 @@ def test_training_on_cuda():
   t = Trainer(cfg, "cuda:0")
   t.run()
   for rep in t.reps:
-    assert rep.generation == 3 and rep.steps > 0 and np.isfinite(rep.best_post.fitness)
+    assert rep.state.generation == 3 and rep.state.steps > 0 and np.isfinite(rep.state.best_post.fitness)
 
 
 def test_overlap_on_cuda():
@@ -63,7 +63,7 @@ def test_overlap_on_cuda():
   assert t.overlap
   t.run()
   for rep in t.reps:
-    assert rep.generation == 3 and rep.steps > 0 and np.isfinite(rep.best_post.fitness)
+    assert rep.state.generation == 3 and rep.state.steps > 0 and np.isfinite(rep.state.best_post.fitness)
 
 
 def test_streams_on_cuda():
@@ -76,7 +76,7 @@ def test_streams_on_cuda():
   while r.running:
     r.step()
   for rep in r.reps:
-    assert rep.generation == 3 and rep.steps > 0 and np.isfinite(rep.best_post.fitness)
+    assert rep.state.generation == 3 and rep.state.steps > 0 and np.isfinite(rep.state.best_post.fitness)
   roll = r.trainers[1].rollout
   np.testing.assert_array_equal(roll.results().lengths, roll.lengths.numpy())
   np.testing.assert_array_equal(roll.results().returns, roll.returns.numpy().astype(np.float64))
@@ -91,11 +91,11 @@ def test_narrow_slot_on_cuda():
   t, done = one_done_at_resume(cfg, "cuda:0")  # seed 6 already at generation 4
   full = done.slots[0].hi - done.slots[0].lo
   assert t.rollout.nworld == 2 * full + 2 and [s.hi - s.lo for s in t.slots] == [full, 2, full] and t.rollout.use_graph
-  steps6 = t.reps[1].steps
+  steps6 = t.reps[1].state.steps
   t.run()
-  assert [r.generation for r in t.reps] == [4, 4, 4] and t.reps[1].steps == steps6
-  np.testing.assert_array_equal(t.reps[1].es.theta, done.reps[1].es.theta)
-  assert all(np.isfinite(r.best_post.fitness) for r in t.reps)
+  assert [r.state.generation for r in t.reps] == [4, 4, 4] and t.reps[1].state.steps == steps6
+  np.testing.assert_array_equal(t.reps[1].state.es.theta, done.reps[1].state.es.theta)
+  assert all(np.isfinite(r.state.best_post.fitness) for r in t.reps)
   assert sorted(t.best_episodes()) == [5, 6, 7] and [e["behaviour"] for e in t.best_episodes()[6]] == [0, 1]
 
 

@@ -45,8 +45,8 @@ def test_memory_is_flat_over_200_generations():
   samples, started = {}, time.perf_counter()
   while t.running:
     for rep, _ in t.step():
-      if rep.generation % 50 == 0:
-        samples[rep.generation] = rss_mb()
+      if rep.state.generation % 50 == 0:
+        samples[rep.state.generation] = rss_mb()
   print(
     f"soak: {GENERATIONS} generations in {time.perf_counter() - started:.1f} s; RSS MB by generation {samples}; peak {resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024:.0f} MB"
   )

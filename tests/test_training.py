@@ -108,7 +108,7 @@ def test_batched_replication_equals_solo_run(strategy):
   hs = history(solo)
   assert [h for h in hb if h[0] == 2] == hs
   assert [h for h in hb if h[0] == 1] != hs
-  np.testing.assert_array_equal(batched.reps[1].es.theta, solo.reps[0].es.theta)
+  np.testing.assert_array_equal(batched.reps[1].state.es.theta, solo.reps[0].state.es.theta)
   assert batched.reps[1].summary() | {"wall_time": 0} == solo.reps[0].summary() | {"wall_time": 0}
 
 
@@ -127,7 +127,7 @@ def test_replications_advance_at_their_own_pace():
     solo = Trainer(solo_cfg, "cpu")
     hs = history(solo)
     assert [h for h in hb if h[0] == seed] == hs
-    np.testing.assert_array_equal(t.reps[k].es.theta, solo.reps[0].es.theta)
+    np.testing.assert_array_equal(t.reps[k].state.es.theta, solo.reps[0].state.es.theta)
 
 
 def test_a_replication_done_at_resume_gets_a_narrow_slot_and_the_others_end_as_they_would():
@@ -140,7 +140,7 @@ def test_a_replication_done_at_resume_gets_a_narrow_slot_and_the_others_end_as_t
   assert t.rollout.nworld == 2 * full + 2 and [s.hi - s.lo for s in t.slots] == [full, 2, full]
   history(t)
   for a, b in zip(t.reps, ref.reps):
-    np.testing.assert_array_equal(a.es.theta, b.es.theta)
+    np.testing.assert_array_equal(a.state.es.theta, b.state.es.theta)
     assert a.summary() | {"wall_time": 0} == b.summary() | {"wall_time": 0}
   assert sorted(t.best_episodes()) == [5, 6, 7] and [e["behaviour"] for e in t.best_episodes()[6]] == [0, 1]
 
@@ -162,7 +162,7 @@ def test_overlap_launches_ahead_without_changing_results():
     assert [h for h in h_on if h[0] == seed] == [h for h in h_off if h[0] == seed]
   assert on.rollout.timing.control_steps > off.rollout.timing.control_steps
   for a, b in zip(off.reps, on.reps):
-    np.testing.assert_array_equal(a.es.theta, b.es.theta)
+    np.testing.assert_array_equal(a.state.es.theta, b.state.es.theta)
 
 
 def test_streams_split_the_replications_without_changing_results():
@@ -180,7 +180,7 @@ def test_streams_split_the_replications_without_changing_results():
   order = [h[:2] for h in h2]
   assert order.index((7, 1)) < order.index((5, 2))  # the second trainer runs alongside, not after, the first
   for a, b in zip(one.reps, two.reps):
-    np.testing.assert_array_equal(a.es.theta, b.es.theta)
+    np.testing.assert_array_equal(a.state.es.theta, b.state.es.theta)
 
 
 def test_runs_together_share_a_batch_only_when_their_physics_match():
@@ -223,8 +223,8 @@ def test_budget_stops_at_generation_boundary_and_counts_post_steps():
   rep = t.reps[0]
   steps = [s for *_, s in h]
   assert steps[-1] >= 300 > steps[-2]  # stopped at the first boundary past the budget
-  assert rep.steps > steps[-1]  # the last post-evaluation ran after it, and counted
-  assert rep.pending is None and rep.post_evaluations == rep.generation  # every generation's, the last too
+  assert rep.state.steps > steps[-1]  # the last post-evaluation ran after it, and counted
+  assert rep.state.pending is None and rep.state.post_evaluations == rep.state.generation  # every generation's, the last too
 
 
 @dataclasses.dataclass(frozen=True)
@@ -277,7 +277,7 @@ def test_nonfinite_candidates_rank_last_and_are_counted(monkeypatch):
   while t.running:
     seen += [s for _, s in t.step()]
   assert [s["failed"] for s in seen] == [1, 1, 1] and [s["reasons"]["nonfinite"] for s in seen] == [1, 1, 1]
-  assert all(np.isfinite(s["fitness_best"]) for s in seen) and np.isfinite(t.reps[0].best_post.fitness)
+  assert all(np.isfinite(s["fitness_best"]) for s in seen) and np.isfinite(t.reps[0].state.best_post.fitness)
   assert "failed episodes 1 (nonfinite 1, overflow 0)" in train._progress([(t.reps[0], seen[-1])], cfg, 0.0, seen[-1]["generation"])
 
 
@@ -323,7 +323,7 @@ def test_contact_overflow_fails_episodes_without_stopping_the_run(monkeypatch):
     seen += [s for _, s in t.step()]
   for s in seen:  # an episode can still end otherwise (a fall) before the shared pool overflows
     assert s["reasons"]["overflow"] >= t.reps[0].ntrain // 2 and s["failed"] == s["reasons"]["overflow"] + s["reasons"]["nonfinite"]
-  assert t.reps[0].generation == 3 and t.reps[0].post_evaluations == 3
+  assert t.reps[0].state.generation == 3 and t.reps[0].state.post_evaluations == 3
 
 
 def test_line_search_limit_is_counted_not_printed(capfd):

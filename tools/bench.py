@@ -244,18 +244,18 @@ def study(
   cfg.rollout.check_every, cfg.rollout.streams, cfg.rollout.overlap = check_every, streams, overlap
   t0 = time.perf_counter()
   tr = Runner(cfg, device)
-  while min(r.generation for r in tr.reps) < 1:  # compiles and captures every trainer's graph
+  while min(r.state.generation for r in tr.reps) < 1:  # compiles and captures every trainer's graph
     tr.step()
   emit(case, "compile_s", time.perf_counter() - t0)
   wall0, timing0 = _summed(tr.trainers)
   t0 = time.perf_counter()
-  steps0, gens0 = sum(r.steps for r in tr.reps), sum(r.generation for r in tr.reps)
-  target = min(r.generation for r in tr.reps) + generations
-  while min(r.generation for r in tr.reps) < target:  # replications keep their own pace
+  steps0, gens0 = sum(r.state.steps for r in tr.reps), sum(r.state.generation for r in tr.reps)
+  target = min(r.state.generation for r in tr.reps) + generations
+  while min(r.state.generation for r in tr.reps) < target:  # replications keep their own pace
     tr.step()
-  gens = (sum(r.generation for r in tr.reps) - gens0) / replications  # per replication, on average
+  gens = (sum(r.state.generation for r in tr.reps) - gens0) / replications  # per replication, on average
   wall = (time.perf_counter() - t0) / gens
-  steps_gen = (sum(r.steps for r in tr.reps) - steps0) / gens / replications
+  steps_gen = (sum(r.state.steps for r in tr.reps) - steps0) / gens / replications
   emit(case, "worlds", tr.nworld)
   emit(case, "s_per_generation", wall)
   emit(case, "steps_per_generation_per_replication", steps_gen)
@@ -298,24 +298,24 @@ def steady(run_dir: str, replications: int, device: str, generations: int) -> No
   case = f"steady.{cfg.env.name}.R{replications}"
   tr = Runner(cfg, device)
   for k, rep in enumerate(tr.reps):
-    checkpoint.restore(rep, records[k % len(records)].checkpoints[-1])
-    rep.training = True
+    rep.restore(checkpoint.from_message(records[k % len(records)].checkpoints[-1], rep.state))
+    rep.state.training = True
     if k >= len(records):
-      rep.rng = np.random.default_rng(rep.seed)
-  emit(case, "restored_from_generation", float(np.mean([r.generation for r in tr.reps])))
+      rep.state.rng = np.random.default_rng(rep.seed)
+  emit(case, "restored_from_generation", float(np.mean([r.state.generation for r in tr.reps])))
   t0 = time.perf_counter()
-  first = [r.generation for r in tr.reps]
-  while min(r.generation - g for r, g in zip(tr.reps, first, strict=True)) < 1:
+  first = [r.state.generation for r in tr.reps]
+  while min(r.state.generation - g for r, g in zip(tr.reps, first, strict=True)) < 1:
     tr.step()
   emit(case, "compile_s", time.perf_counter() - t0)
   t0 = time.perf_counter()
-  steps0, gens0 = sum(r.steps for r in tr.reps), sum(r.generation for r in tr.reps)
-  target = [r.generation + generations for r in tr.reps]
-  while any(r.generation < g for r, g in zip(tr.reps, target, strict=True)):
+  steps0, gens0 = sum(r.state.steps for r in tr.reps), sum(r.state.generation for r in tr.reps)
+  target = [r.state.generation + generations for r in tr.reps]
+  while any(r.state.generation < g for r, g in zip(tr.reps, target, strict=True)):
     tr.step()
   wall = time.perf_counter() - t0
-  gens = (sum(r.generation for r in tr.reps) - gens0) / replications
-  steps = sum(r.steps for r in tr.reps) - steps0
+  gens = (sum(r.state.generation for r in tr.reps) - gens0) / replications
+  steps = sum(r.state.steps for r in tr.reps) - steps0
   emit(case, "worlds", tr.nworld)
   emit(case, "s_per_generation", wall / gens)
   emit(case, "steps_per_generation_per_replication", steps / gens / replications)
@@ -459,8 +459,8 @@ def time_to_fitness(
 
   def record(done: list, t: float) -> None:
     for rep, generation in done:
-      best = rep.best_post.fitness if np.isfinite(rep.best_post.fitness) else None
-      points[rep.seed].append((t, rep.steps, best, generation["returns_by_behaviour"]))
+      best = rep.state.best_post.fitness if np.isfinite(rep.state.best_post.fitness) else None
+      points[rep.seed].append((t, rep.state.steps, best, generation["returns_by_behaviour"]))
 
   first = tr.step()  # compiles and captures; counted as generation 1
   t0 = time.perf_counter()
@@ -487,8 +487,8 @@ def time_to_fitness(
       "worlds": tr.rollout.nworld,
       "curve": curve,
     }
-    emit(name, "generations", rep.generation)
-    emit(name, "best_post_fitness", rep.best_post.fitness)
+    emit(name, "generations", rep.state.generation)
+    emit(name, "best_post_fitness", rep.state.best_post.fitness)
     for level in levels:
       hit = next((c[0] for c in curve if c[2] is not None and c[2] >= level), np.inf)
       emit(name, f"s_to_{level:g}", hit)

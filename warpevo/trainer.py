@@ -26,6 +26,7 @@ from __future__ import annotations
 
 import dataclasses
 import time
+from typing import Any
 
 import numpy as np
 
@@ -84,46 +85,61 @@ class Pending:
   generation: int
 
 
+@dataclasses.dataclass
+class ReplicationState:
+  """Everything a replication's future depends on, and all that a checkpoint holds (warpevo.checkpoint
+  encodes and decodes it whole): a run resumed from it continues exactly as it would have."""
+
+  es: Any  # the ESState of the replication's algorithm (warpevo.es.ALGORITHMS)
+  norm: Normalizer
+  rng: np.random.Generator
+  generation: int = 0
+  steps: int = 0
+  training: bool = True  # still evolving
+  pending: Pending | None = None  # the individual chosen last generation, awaiting its post-evaluation
+  post_evaluations: int = 0
+  failed_in_a_row: int = 0  # generations in a row in which every training episode failed
+  best: Record = dataclasses.field(default_factory=Record)
+  best_post: Record = dataclasses.field(default_factory=Record)
+  wall_time: float = 0.0  # seconds of training so far
+
+
 class Replication:
-  """One ES run: its state, RNG, normaliser, step count and records."""
+  """One ES run: what it is (seed, config, network, strategy, algorithm) and its state."""
 
   def __init__(self, index: int, seed: int, cfg: Config, net: NetworkSpec):
     self.index, self.seed, self.cfg, self.net = index, seed, cfg, net
     self.strategy = get_strategy(cfg.strategy.name, cfg.strategy.post_episodes)
     self.individuals = 2 * cfg.es.pairs + 1
     self.ntrain = self.individuals * self.strategy.episodes  # training episodes a generation
-    self.rng = np.random.default_rng(seed)
     self.algorithm = ALGORITHMS[cfg.es.name]  # es.name's module: its ESState, ask and tell
-    self.es = self.algorithm.ESState.init(net.init(self.rng, cfg.network.init_norm_hidden, cfg.network.init_norm_out))
-    self.norm = Normalizer.init(net.nin, cfg.es.normalizer_var_floor)
+    rng = np.random.default_rng(seed)
+    es = self.algorithm.ESState.init(net.init(rng, cfg.network.init_norm_hidden, cfg.network.init_norm_out))
+    self.state = ReplicationState(es, Normalizer.init(net.nin, cfg.es.normalizer_var_floor), rng)
     self.post_reset_seed, self.post_noise_seed = post_seeds(seed, cfg.strategy.post_episodes)
-    self.generation = 0
-    self.steps = 0
-    self.training = True  # still evolving
-    self.pending: Pending | None = None
-    self.post_evaluations = 0
-    self.failed_in_a_row = 0  # generations in a row in which every training episode failed
-    self.best = Record()
-    self.best_post = Record()
-    self.started = time.perf_counter()
-    self.wall_time = 0.0
+    self.started = time.perf_counter()  # the clock wall_time counts from (moved back on resume)
+
+  def restore(self, state: ReplicationState) -> None:
+    """Continues from `state` (a checkpoint's), its clock moved back by the training it had done."""
+    self.state = state
+    self.started = time.perf_counter() - state.wall_time
 
   @property
   def active(self) -> bool:
-    return self.training or self.pending is not None
+    return self.state.training or self.state.pending is not None
 
   def out_of_budget(self) -> bool:
-    return done_fraction(self.steps, self.generation, self.cfg.budget_steps, self.cfg.max_generations) >= 1
+    return done_fraction(self.state.steps, self.state.generation, self.cfg.budget_steps, self.cfg.max_generations) >= 1
 
   def summary(self) -> dict:
     return {
       "seed": self.seed,
-      "best_fitness": self.best.fitness if np.isfinite(self.best.fitness) else None,
-      "best_post_fitness": self.best_post.fitness if np.isfinite(self.best_post.fitness) else None,
-      "best_post_generation": self.best_post.generation,
-      "steps": self.steps,
-      "generations": self.generation,
-      "wall_time": self.wall_time,
+      "best_fitness": self.state.best.fitness if np.isfinite(self.state.best.fitness) else None,
+      "best_post_fitness": self.state.best_post.fitness if np.isfinite(self.state.best_post.fitness) else None,
+      "best_post_generation": self.state.best_post.generation,
+      "steps": self.state.steps,
+      "generations": self.state.generation,
+      "wall_time": self.state.wall_time,
     }
 
 
@@ -217,13 +233,13 @@ class Trainer:
 
   # -- one generation ------------------------------------------------------------------------------
   def _prepare(self, rep: Replication) -> Batch:
-    mean, std = rep.norm.mean, rep.norm.std
-    if not rep.training:
-      return Batch(None, mean, std, rep.pending)
-    eps, candidates = rep.algorithm.ask(rep.es, rep.rng, rep.cfg.es)
-    behaviours = rep.strategy.assign(rep.rng, rep.cfg.es.pairs)
-    individuals = np.vstack([candidates, rep.es.theta[None]])
-    return Batch(Proposal(eps, behaviours, individuals), mean, std, rep.pending)
+    mean, std = rep.state.norm.mean, rep.state.norm.std
+    if not rep.state.training:
+      return Batch(None, mean, std, rep.state.pending)
+    eps, candidates = rep.algorithm.ask(rep.state.es, rep.state.rng, rep.cfg.es)
+    behaviours = rep.strategy.assign(rep.state.rng, rep.cfg.es.pairs)
+    individuals = np.vstack([candidates, rep.state.es.theta[None]])
+    return Batch(Proposal(eps, behaviours, individuals), mean, std, rep.state.pending)
 
   def _empty_inputs(self) -> dict[str, np.ndarray]:
     """Inputs with every world inactive and each replication's current normaliser, keyed by Rollout.upload's
@@ -237,8 +253,8 @@ class Trainer:
       "world_group": np.concatenate([np.full(s.hi - s.lo, k) for k, s in enumerate(self.slots)]).astype(np.int32),
       "collect": np.zeros(n, np.int32),
       "active": np.zeros(n, np.int32),
-      "norm_mean": np.stack([r.norm.mean for r in self.reps]),
-      "norm_std": np.stack([r.norm.std for r in self.reps]),
+      "norm_mean": np.stack([r.state.norm.mean for r in self.reps]),
+      "norm_std": np.stack([r.state.norm.std for r in self.reps]),
     }
     return x
 
@@ -252,12 +268,12 @@ class Trainer:
     if b.proposal is not None:
       x["params"][lo:mid] = np.repeat(b.proposal.individuals, E, axis=0)
       x["behaviour"][lo:mid] = b.proposal.behaviours.ravel()
-      x["reset_seed"][lo:mid] = rep.rng.integers(_SEED_MAX, size=rep.ntrain)
-      x["noise_seed"][lo:mid] = rep.rng.integers(_SEED_MAX, size=rep.ntrain)
+      x["reset_seed"][lo:mid] = rep.state.rng.integers(_SEED_MAX, size=rep.ntrain)
+      x["noise_seed"][lo:mid] = rep.state.rng.integers(_SEED_MAX, size=rep.ntrain)
       if es.normalizer_all:
         x["collect"][lo:mid] = 1
       else:
-        x["collect"][lo:mid] = rep.rng.random(rep.ntrain) < es.normalizer_fraction
+        x["collect"][lo:mid] = rep.state.rng.random(rep.ntrain) < es.normalizer_fraction
       x["active"][lo:mid] = 1
     if b.post is not None:
       x["params"][mid:hi] = b.post.theta
@@ -270,55 +286,55 @@ class Trainer:
     t0 = time.perf_counter()
     lo, mid, hi = dataclasses.astuple(self.slots[rep.index])
     returns = np.where(res.failed, np.nan, res.returns)
-    rep.steps += int(res.lengths[lo:hi].sum())
+    rep.state.steps += int(res.lengths[lo:hi].sum())
     post_fitness, post_behaviours = None, None
     if b.post is not None:
       described = descriptors.describe(res.descriptors[mid:hi], res.lengths[mid:hi], res.reasons[mid:hi])
       post_behaviours = descriptors.summary(self.env.name, rep.strategy.post_behaviours(), described)
       post_fitness = float(returns[mid:hi].mean())
-      rep.best_post.offer(post_fitness, b.post.theta, b.norm_mean, b.norm_std, b.post.generation)
-      rep.pending = None
-      rep.post_evaluations += 1
+      rep.state.best_post.offer(post_fitness, b.post.theta, b.norm_mean, b.norm_std, b.post.generation)
+      rep.state.pending = None
+      rep.state.post_evaluations += 1
     p = b.proposal
     if p is None:
-      rep.wall_time = time.perf_counter() - rep.started
+      rep.state.wall_time = time.perf_counter() - rep.started
       return None
     ep_returns = returns[lo:mid].reshape(rep.individuals, rep.strategy.episodes)
     fitness = rep.strategy.fitness(ep_returns)
     cand = fitness[:-1]
     centroid_f = fitness[-1]
     es_step = bool(np.isfinite(cand).any())  # no candidate with a finite fitness (failed episodes): nothing to rank
-    rep.failed_in_a_row = 0 if es_step else rep.failed_in_a_row + 1
+    rep.state.failed_in_a_row = 0 if es_step else rep.state.failed_in_a_row + 1
     if es_step:
       utility = shaping.utilities(cand, ep_returns[:-1], p.behaviours[:-1], rep.cfg.es.rank_within)
-      rep.es = rep.algorithm.tell(rep.es, p.eps, utility, rep.cfg.es)
+      rep.state.es = rep.algorithm.tell(rep.state.es, p.eps, utility, rep.cfg.es)
       collected = self.x["collect"][lo:mid].astype(bool)
-      rep.norm.add(res.obs_sum[lo:mid][collected].sum(0), res.obs_sumsq[lo:mid][collected].sum(0), res.obs_count[lo:mid][collected].sum())
-    rep.generation += 1
+      rep.state.norm.add(res.obs_sum[lo:mid][collected].sum(0), res.obs_sumsq[lo:mid][collected].sum(0), res.obs_count[lo:mid][collected].sum())
+    rep.state.generation += 1
     best_i = int(np.nanargmax(cand)) if np.isfinite(cand).any() else 0
     best_f = cand[best_i]
     # The post-evaluation candidate: the better of the centroid and the best sample (NaN loses).
     use_centroid = np.isfinite(centroid_f) and not (best_f > centroid_f)
     chosen = p.individuals[-1] if use_centroid else p.individuals[best_i]
     chosen_f = centroid_f if use_centroid else best_f
-    rep.best.offer(chosen_f, chosen, b.norm_mean, b.norm_std, rep.generation)
-    rep.pending = Pending(chosen.copy(), rep.generation)
+    rep.state.best.offer(chosen_f, chosen, b.norm_mean, b.norm_std, rep.state.generation)
+    rep.state.pending = Pending(chosen.copy(), rep.state.generation)
     if rep.out_of_budget():
-      rep.training = False
+      rep.state.training = False
     behaviours = p.behaviours.ravel()
     train_returns = returns[lo:mid]
     reasons = res.reasons[lo:mid]
-    previous, rep.wall_time = rep.wall_time, time.perf_counter() - rep.started
+    previous, rep.state.wall_time = rep.state.wall_time, time.perf_counter() - rep.started
     stats = {
-      "generation": rep.generation,
-      "steps": rep.steps,
+      "generation": rep.state.generation,
+      "steps": rep.state.steps,
       "fitness_best": float(best_f),
       "fitness_mean": float(np.nanmean(cand)) if np.isfinite(cand).any() else None,
       "fitness_centroid": float(centroid_f),
       "post_fitness": post_fitness,
       "post_behaviours": post_behaviours,
-      "best_fitness": rep.best.fitness,
-      "best_post_fitness": rep.best_post.fitness,
+      "best_fitness": rep.state.best.fitness,
+      "best_post_fitness": rep.state.best_post.fitness,
       "returns_by_behaviour": [
         float(np.nanmean(train_returns[behaviours == i])) if np.isfinite(train_returns[behaviours == i]).any() else None for i in range(BEHAVIOURS)
       ],
@@ -327,9 +343,9 @@ class Trainer:
       "reasons": {name: int(np.sum(reasons == i)) for i, name in enumerate(REASONS) if i > 0},
       "failed": int(res.failed[lo:mid].sum()),
       "es_step": es_step,
-      "failed_in_a_row": rep.failed_in_a_row,
+      "failed_in_a_row": rep.state.failed_in_a_row,
       "ls_limit": int(res.ls_limit[lo:mid].sum()),
-      "wall": {"generation": rep.wall_time - previous, "rollout": wall_rollout, "es": time.perf_counter() - t0, "total": rep.wall_time},
+      "wall": {"generation": rep.state.wall_time - previous, "rollout": wall_rollout, "es": time.perf_counter() - t0, "total": rep.state.wall_time},
     }
     return stats
 
@@ -414,12 +430,12 @@ class Trainer:
     x = self._empty_inputs()  # (builds the rollout and its slots if nothing started yet)
     worlds = {}
     for rep in self.reps if reps is None else reps:
-      if rep.best_post.theta is None:
+      if rep.state.best_post.theta is None:
         continue
-      x["norm_mean"][rep.index], x["norm_std"][rep.index] = rep.best_post.norm_mean, rep.best_post.norm_std
+      x["norm_mean"][rep.index], x["norm_std"][rep.index] = rep.state.best_post.norm_mean, rep.state.best_post.norm_std
       for b in range(BEHAVIOURS):
         w = self.slots[rep.index].lo + b
-        x["params"][w], x["behaviour"][w], x["active"][w] = rep.best_post.theta, b, 1
+        x["params"][w], x["behaviour"][w], x["active"][w] = rep.state.best_post.theta, b, 1
         x["reset_seed"][w], x["noise_seed"][w] = rep.post_reset_seed[0], rep.post_noise_seed[0]
         worlds[(rep.index, b)] = w
     if not worlds:

@@ -215,8 +215,8 @@ class Job:
     # line each time the slowest replication still training completes one, from every replication's latest.
     self.latest: dict[int, tuple] = {}
     self.shown: float = 0.0
-    self.checkpointed = {rep.seed: _progress_mark(rep) if rep.generation > 0 else (-1, -1) for rep in runner.reps}
-    self.frac0 = {r.seed: done_fraction(r.steps, r.generation, cfg.budget_steps, cfg.max_generations) for r in runner.reps}
+    self.checkpointed = {rep.seed: _progress_mark(rep) if rep.state.generation > 0 else (-1, -1) for rep in runner.reps}
+    self.frac0 = {r.seed: done_fraction(r.state.steps, r.state.generation, cfg.budget_steps, cfg.max_generations) for r in runner.reps}
     self.training_started = 0.0  # set by ready
 
   def _open_logs(self, records: dict | None) -> None:
@@ -243,10 +243,12 @@ class Job:
           },
         )
       else:
-        checkpoint.restore(rep, rec.checkpoints[-1])
-        rep.training = not rep.out_of_budget()  # a raised budget or generation limit extends a finished replication
-        logs[rep.seed] = continue_log(path, _with_limits(rec.messages, cfg), rep.generation)
-        logs[rep.seed].metadata("warpevo.resume", {"from_generation": rep.generation, "budget_steps": cfg.budget_steps, "max_generations": cfg.max_generations})
+        rep.restore(checkpoint.from_message(rec.checkpoints[-1], rep.state))
+        rep.state.training = not rep.out_of_budget()  # a raised budget or generation limit extends a finished replication
+        logs[rep.seed] = continue_log(path, _with_limits(rec.messages, cfg), rep.state.generation)
+        logs[rep.seed].metadata(
+          "warpevo.resume", {"from_generation": rep.state.generation, "budget_steps": cfg.budget_steps, "max_generations": cfg.max_generations}
+        )
       logs[rep.seed].metadata("warpevo", info)
       logs[rep.seed].flush()
 
@@ -263,8 +265,8 @@ class Job:
     cfg, runner = self.cfg, self.runner
     nworld = runner.nworld
     for rep in runner.reps:
-      rep.started = time.perf_counter() - rep.wall_time
-    resumed = f", resumed at generation {min(r.generation for r in runner.reps)}" if self.resumed else ""
+      rep.started = time.perf_counter() - rep.state.wall_time
+    resumed = f", resumed at generation {min(r.state.generation for r in runner.reps)}" if self.resumed else ""
     streams = "" if cfg.rollout.streams == 1 else f" in {len(runner.trainers)} streams"
     streams += "" if runner.runs == 1 else f" shared by {runner.runs} runs"
     self.messages.say(
@@ -296,15 +298,15 @@ class Job:
         self.stop(f"stopped: {self.failure}")
       log = self.logs[rep.seed]
       log.write("/generation", stats)
-      due = rep.generation % cfg.checkpoint_every == 0 or not rep.training
+      due = rep.state.generation % cfg.checkpoint_every == 0 or not rep.state.training
       if due:
-        log.write("/checkpoint", checkpoint.to_message(rep))
+        log.write("/checkpoint", checkpoint.to_message(rep.state))
         self.checkpointed[rep.seed] = _progress_mark(rep)
       log.flush(sync=due)
-    slowest = min((r.generation for r in reps if r.training), default=None)
+    slowest = min((r.state.generation for r in reps if r.state.training), default=None)
     if done and (slowest is None or slowest > self.shown):
       latest = list(self.latest.values())
-      number = max(rep.generation for rep, _ in done) if slowest is None else slowest  # None: the last ones just ended
+      number = max(rep.state.generation for rep, _ in done) if slowest is None else slowest  # None: the last ones just ended
       self.messages.say(_progress(latest, cfg, self.started, number, [self.frac0[rep.seed] for rep, _ in latest]))
       self.shown = np.inf if slowest is None else slowest
 
@@ -333,7 +335,7 @@ class Job:
     summaries = []
     for rep in runner.reps:
       s = rep.summary()
-      bp = rep.best_post.encoded()
+      bp = rep.state.best_post.encoded()
       logs[rep.seed].write("/summary", s | {f"best_post_{k}": bp.get(k) for k in ("theta", "norm_mean", "norm_std")})
       logs[rep.seed].close()
       summaries.append(s)
@@ -393,7 +395,7 @@ def drive(jobs: list[Job], on_error=None) -> None:
 def _progress_mark(rep) -> tuple[int, int]:
   """What a checkpoint of rep holds that can change: its generations and its post-evaluations (the last one
   runs after the last generation)."""
-  return rep.generation, rep.post_evaluations
+  return rep.state.generation, rep.state.post_evaluations
 
 
 def _stop_unfinished(reps: list, logs: dict, checkpointed: dict[int, tuple[int, int]], reason: str, messages: RunMessages, out_dir: str) -> list[dict]:
@@ -404,9 +406,9 @@ def _stop_unfinished(reps: list, logs: dict, checkpointed: dict[int, tuple[int, 
   signal (see main)."""
   for rep in reps:
     if checkpointed[rep.seed] != _progress_mark(rep):
-      logs[rep.seed].write("/checkpoint", checkpoint.to_message(rep))
+      logs[rep.seed].write("/checkpoint", checkpoint.to_message(rep.state))
     logs[rep.seed].close()
-  gens = [rep.generation for rep in reps]
+  gens = [rep.state.generation for rep in reps]
   line = f"warpevo: {reason} at generations {min(gens)}–{max(gens)}; continue with resume={out_dir}"
   if STOP.signum is not None:
     STOPPED.append(line)
