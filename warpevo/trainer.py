@@ -415,13 +415,12 @@ class Trainer:
     return out
 
   def step(self) -> list[tuple[Replication, dict]]:
-    """Runs the batch (starting free slots first) until some replication completes a generation or none
-    runs; returns the statistics of each that completed one."""
-    while self.begin():
-      out = self.end()
-      if out:
-        return out
-    return []
+    """Turns (``turn``) until some replication completes a generation or none runs; returns the statistics
+    of each that completed one (their next generations already started)."""
+    out: list[tuple[Replication, dict]] = []
+    while self.running and not out:
+      turn(self, out.extend)
+    return out
 
   def best_episodes(self, reps: list[Replication] | None = None) -> dict[int, list[dict]]:
     """Per replication of ``reps`` (default all; by seed) with a post-evaluated policy: one recorded episode
@@ -467,6 +466,17 @@ class Trainer:
     while self.running:
       self.step()
     return self.reps
+
+
+def turn(trainer: Trainer, record) -> None:
+  """The one step every loop over generations takes (Trainer.step, Runner.turn, warpevo.tools.train.drive):
+  wait for the trainer's control steps, hand the generations completed in them to ``record(list of
+  (replication, statistics))`` — to log and checkpoint them before the next start draws from the
+  replications' RNGs — and start free slots and launch its next control steps."""
+  out = trainer.end()
+  if out:
+    record(out)
+  trainer.begin()
 
 
 class Runner:
@@ -520,14 +530,9 @@ class Runner:
       t.drain(reps)
 
   def turn(self, record) -> None:
-    """One turn of every trainer: wait for its control steps, hand the generations completed in them to
-    ``record(list of (replication, statistics))`` — to log and checkpoint them before the trainer's next
-    start draws from the replications' RNGs — and launch its next control steps."""
+    """One ``turn`` of each of its trainers."""
     for t in self.trainers:
-      out = t.end()
-      if out:
-        record(out)
-      t.begin()
+      turn(t, record)
 
   def step(self) -> list[tuple[Replication, dict]]:
     """Turns until some replication completes a generation or none runs; returns the statistics of each

@@ -355,6 +355,8 @@ def drive(jobs: list[Job], on_error=None) -> None:
   exc)``, a job that raises is dropped (its replications start nothing new) and the others go on — all the
   jobs of a shared trainer that raises; without it the exception propagates. Once warpevo.stop.STOP has
   received a signal, every job stops as at its wall limit."""
+  from ..trainer import turn
+
   live = list(jobs)
 
   def drop(j: Job, e: Exception) -> None:
@@ -370,22 +372,19 @@ def drive(jobs: list[Job], on_error=None) -> None:
         j.stop(f"{STOP.name} received")
     for t in list({id(t): t for j in live for t in j.runner.trainers}.values()):
       holders = [j for j in live if t in j.runner.trainers]
-      try:
-        out = t.end()
-      except Exception as e:
+
+      def record(out: list, holders: list[Job] = holders) -> None:
         for j in holders:
-          drop(j, e)
-        continue
-      for j in holders:
-        mine = [(rep, stats) for rep, stats in out if rep in j.runner.reps]
-        try:
-          if mine:
-            j.record(mine)
-        except Exception as e:
-          drop(j, e)
+          mine = [(rep, stats) for rep, stats in out if rep in j.runner.reps]
+          try:
+            if mine:
+              j.record(mine)
+          except Exception as e:
+            drop(j, e)
+
       try:
-        t.begin()
-      except Exception as e:
+        turn(t, record)
+      except Exception as e:  # the trainer's own (its batch): every job it holds
         for j in [j for j in holders if j in live]:
           drop(j, e)
     for j in [j for j in live if not j.running]:
