@@ -27,7 +27,7 @@ def _expected(r, traj: Trajectory, w: int) -> dict[str, float]:
   base = 8 + 2 * L.nact
   # Step t's descriptors see the contacts of observation t + 1; the batch's last observation is the rollout's
   # current one (no step recorded it).
-  observed = [*traj.obs, r.obs.numpy()][1 : T + 1]
+  observed = [*traj.obs, r.arrays.obs.numpy()][1 : T + 1]
   feet = np.array([o[w, base : base + L.nfeet] for o in observed]).max(1)
   grounded = np.concatenate([[1.0], feet])
   xy = np.vstack([start[:2], pos[:, :2]])

@@ -14,12 +14,12 @@ def observe(r, qpos, qvel, feet, behaviour):
   n = r.nworld
   r.d.qpos.assign(np.tile(np.asarray(qpos, np.float32), (n, 1)))
   r.d.qvel.assign(np.tile(np.asarray(qvel, np.float32), (n, 1)))
-  r.feet.assign(np.tile(np.asarray(feet, np.float32), (n, 1)))
-  r.behaviour.assign(np.full(n, behaviour, np.int32))
-  r.done.zero_()
+  r.arrays.feet.assign(np.tile(np.asarray(feet, np.float32), (n, 1)))
+  r.arrays.behaviour.assign(np.full(n, behaviour, np.int32))
+  r.arrays.done.zero_()
   with wp.ScopedDevice(r.device):
     r._observe()
-  return r.obs.numpy()[0]
+  return r.arrays.obs.numpy()[0]
 
 
 def rel(q, lo, hi):

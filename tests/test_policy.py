@@ -13,19 +13,19 @@ N = 64
 
 
 def run_policy(r, params, obs, mean, std, noise=0.0, noise_seed=None, length=0):
-  r.params.assign(np.ascontiguousarray(params.T, dtype=np.float32))
-  r.obs.assign(obs.astype(np.float32))
-  r.norm_mean.assign(mean[None].astype(np.float32))
-  r.norm_std.assign(std[None].astype(np.float32))
-  r.world_group.zero_()
-  r.collect.zero_()
-  r.done.zero_()
-  r.lengths.fill_(length)
-  r.noise_seed.assign(np.arange(r.nworld, dtype=np.int32) if noise_seed is None else noise_seed)
+  r.arrays.params.assign(np.ascontiguousarray(params.T, dtype=np.float32))
+  r.arrays.obs.assign(obs.astype(np.float32))
+  r.arrays.norm_mean.assign(mean[None].astype(np.float32))
+  r.arrays.norm_std.assign(std[None].astype(np.float32))
+  r.arrays.world_group.zero_()
+  r.arrays.collect.zero_()
+  r.arrays.done.zero_()
+  r.arrays.lengths.fill_(length)
+  r.arrays.noise_seed.assign(np.arange(r.nworld, dtype=np.int32) if noise_seed is None else noise_seed)
   r.noise_std = noise
   with wp.ScopedDevice(r.device):
     r._policy()
-  return r.d.ctrl.numpy().astype(np.float64), r.hidden.numpy().T.astype(np.float64)
+  return r.d.ctrl.numpy().astype(np.float64), r.arrays.hidden.numpy().T.astype(np.float64)
 
 
 @pytest.fixture(scope="module", params=[("standard", "paper"), ("gated", "paper"), ("gated", "reference_code")], ids=lambda p: "-".join(p))

@@ -78,7 +78,7 @@ def ant_terms(qpos, ctrl, lower, upper):
 def test_hopper_rewards(variant, jump_weight):
   r, qpos, _ = record("hopper", variant, jump_weight, displacement_weight=3.0)
   terms = hopper_terms(qpos)  # (STEPS, N, 4)
-  np.testing.assert_allclose(r.term_sums.numpy(), terms.sum(0), rtol=1e-3, atol=2e-3)
+  np.testing.assert_allclose(r.arrays.term_sums.numpy(), terms.sum(0), rtol=1e-3, atol=2e-3)
   W = reward_weights(get_env("hopper"), variant, DT, jump_weight, displacement_weight=3.0)
   if variant == "paper":  # hand-written: b1 = progress, b2 = w·jump − 0.5·progress
     np.testing.assert_allclose(W, [[1, 0, 0, 0], [-0.5, 0, 2.0, 0]])
@@ -87,7 +87,7 @@ def test_hopper_rewards(variant, jump_weight):
   else:  # b2 = the paper's − 3·(distance from the start)
     np.testing.assert_allclose(W, [[1, 0, 0, 0], [-0.5, 0, 2.0, -3.0]])
   expected = np.einsum("snk,nk->n", terms, W[np.arange(N) % 2])
-  np.testing.assert_allclose(r.returns.numpy(), expected, rtol=1e-3, atol=2e-3)
+  np.testing.assert_allclose(r.arrays.returns.numpy(), expected, rtol=1e-3, atol=2e-3)
   assert np.abs(terms[..., 0]).max() > 0.1  # the robots moved
 
 
@@ -96,14 +96,14 @@ def test_ant_rewards(variant):
   r, qpos, ctrl = record("ant", variant, 2.0)
   L = r.layout
   terms = ant_terms(qpos, ctrl, L.joint_lower.astype(float), L.joint_upper.astype(float))
-  np.testing.assert_allclose(r.term_sums.numpy(), terms.sum(0), rtol=1e-3, atol=1e-4)
+  np.testing.assert_allclose(r.arrays.term_sums.numpy(), terms.sum(0), rtol=1e-3, atol=1e-4)
   W = reward_weights(get_env("ant"), variant, DT)
   if variant == "paper":
     np.testing.assert_allclose(W, [[1, 0, 0, 0, 0], [0, 1, 0, 0, 0]])
   else:  # step/dt, + 0.01 − 0.01·mean(a²) − 0.1·(joints at limit)
     np.testing.assert_allclose(W, [[1 / DT, 0, 0.01, -0.01, -0.1], [0, 1 / DT, 0.01, -0.01, -0.1]])
   expected = np.einsum("snk,nk->n", terms, W[np.arange(N) % 2])
-  np.testing.assert_allclose(r.returns.numpy(), expected, rtol=1e-3, atol=1e-3)
+  np.testing.assert_allclose(r.arrays.returns.numpy(), expected, rtol=1e-3, atol=1e-3)
   assert terms[..., 4].sum() > 0  # the ankles start beyond their limits: the limit term is exercised
 
 

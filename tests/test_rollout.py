@@ -18,9 +18,9 @@ def test_start_restarts_only_the_marked_worlds():
   r.reset(params, s % 2, s, s + 7, collect=collect, action_noise=0.01)
   r.advance()  # check_every = 10 steps
   assert not r.done_worlds().all()
-  obs_before = r.obs.numpy().copy()
-  feet = r.feet.numpy().copy()
-  r.feet.fill_(0.5)  # as if every foot's contact had changed in the last step: a re-observation would show it
+  obs_before = r.arrays.obs.numpy().copy()
+  feet = r.arrays.feet.numpy().copy()
+  r.arrays.feet.fill_(0.5)  # as if every foot's contact had changed in the last step: a re-observation would show it
   restarted_feet = feet.copy()
   new_params = params.copy()
   new_params[:3] = random_params(r.net, 3, seed=9, scale=0.3)
@@ -28,9 +28,9 @@ def test_start_restarts_only_the_marked_worlds():
   r.upload(new_params, s % 2, np.where(s < 3, new_seeds, s), s + 7, collect=collect, action_noise=0.01)
   restart = s < 3
   r.start(restart)
-  np.testing.assert_array_equal(r.obs.numpy()[~restart], obs_before[~restart])
-  assert np.all(r.feet.numpy()[restart] == 0) and np.all(r.feet.numpy()[~restart] == 0.5)
-  r.feet.assign(np.where(restart[:, None], 0.0, restarted_feet).astype(np.float32))
+  np.testing.assert_array_equal(r.arrays.obs.numpy()[~restart], obs_before[~restart])
+  assert np.all(r.arrays.feet.numpy()[restart] == 0) and np.all(r.arrays.feet.numpy()[~restart] == 0.5)
+  r.arrays.feet.assign(np.where(restart[:, None], 0.0, restarted_feet).astype(np.float32))
   while not r.advance().all():
     pass
   mixed = r.results()

@@ -34,7 +34,7 @@ def test_finished_world_freezes_and_is_parked():
     seen = []
     for _ in range(int(res.lengths.max()) + 5):
       r.control_step()
-      seen.append((r.returns.numpy().copy(), r.lengths.numpy().copy(), r.done.numpy().copy()))
+      seen.append((r.arrays.returns.numpy().copy(), r.arrays.lengths.numpy().copy(), r.arrays.done.numpy().copy()))
   w = int(np.argmin(res.lengths))
   ret_at_end = seen[stop - 1][0][w]
   for ret, length, done in seen[stop - 1 :]:

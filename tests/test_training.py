@@ -209,7 +209,7 @@ def test_runs_together_share_a_batch_only_when_their_physics_match():
   assert [x.trainers[0] is shared for x in r] == [True, True, True, False, False, False, False]
   assert [x.runs for x in r] == [3, 3, 3, 1, 1, 1, 1] and len(r[6].trainers) == 2
   assert [len(x.reps) for x in r] == [2] * 7 and all(rep in shared.reps for x in r[:3] for rep in x.reps)
-  assert shared.rollout.nworld == 80 and shared.rollout.ngated.numpy().tolist() == [0, 0, 25, 25, 16, 16]
+  assert shared.rollout.nworld == 80 and shared.rollout.arrays.ngated.numpy().tolist() == [0, 0, 25, 25, 16, 16]
   assert [s.hi - s.lo for s in shared.slots] == [11, 11, 18, 18, 11, 11]  # 7 individuals × 1 or 2 episodes + 4
   with pytest.raises(ValueError, match="must match its physics"):
     Trainer(base, "cpu", joined=[(runs[3][0], None)])

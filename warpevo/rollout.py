@@ -88,6 +88,90 @@ class Trajectory:
     return {k: np.array([a[w] for a in getattr(self, k)])[live] for k in ("obs", "ctrl", "qpos")}
 
 
+@dataclasses.dataclass(frozen=True)
+class Sizes:
+  """The dimensions the rollout's device arrays are declared in (DeviceArrays)."""
+
+  nworld: int
+  ngroup: int  # world groups: replications, each with its own normaliser and gated-unit count
+  nparam: int
+  nobs: int
+  nhidden: int
+  nfeet: int  # at least 1
+  nterms: int  # reward terms
+
+
+def _array(shape: tuple[str, ...], dtype, what: str = ""):
+  """A DeviceArrays field: its shape in Sizes' names, its dtype and what it holds."""
+  return dataclasses.field(metadata={"shape": shape, "dtype": dtype, "what": what})
+
+
+@dataclasses.dataclass
+class DeviceArrays:
+  """The rollout's per-world state and inputs on the device, each shape declared once (in Sizes' names)."""
+
+  params: wp.array = _array(("nparam", "nworld"), wp.float32, "a column per world: coalesced reads")
+  obs: wp.array = _array(("nworld", "nobs"), wp.float32, "the observation the policy reads next")
+  x: wp.array = _array(("nobs", "nworld"), wp.float32, "the normalised, clipped inputs, a column per world")
+  hidden: wp.array = _array(("nhidden", "nworld"), wp.float32, "hidden activations (gated units: gate × activation)")
+  norm_mean: wp.array = _array(("ngroup", "nobs"), wp.float32, "each group's normaliser")
+  norm_std: wp.array = _array(("ngroup", "nobs"), wp.float32)
+  world_group: wp.array = _array(("nworld",), wp.int32)
+  ngated: wp.array = _array(("ngroup",), wp.int32, "each group's gated hidden units")
+  behaviour: wp.array = _array(("nworld",), wp.int32, "commanded behaviour, 0 or 1")
+  reset_seed: wp.array = _array(("nworld",), wp.int32)
+  noise_seed: wp.array = _array(("nworld",), wp.int32)
+  collect: wp.array = _array(("nworld",), wp.int32, "1: this episode's observations feed the normaliser")
+  active: wp.array = _array(("nworld",), wp.int32, "0: the world runs no episode")
+  feet: wp.array = _array(("nworld", "nfeet"), wp.float32, "foot contacts, observed")
+  descriptors: wp.array = _array(("nworld", "ndesc"), wp.float32, "behaviour descriptors' running sums")
+  track: wp.array = _array(("nworld",), wp.vec4, "what the progress reward tracks (kernels.reward.track_state)")
+  returns: wp.array = _array(("nworld",), wp.float32)
+  term_sums: wp.array = _array(("nworld", "nterms"), wp.float32)
+  lengths: wp.array = _array(("nworld",), wp.int32)
+  reasons: wp.array = _array(("nworld",), wp.int32, "why the episode ended (REASONS)")
+  episode_overflow: wp.array = _array(("nworld",), wp.int32, "d.overflow as the episode ended")
+  done: wp.array = _array(("nworld",), wp.int32)
+  reset_mask: wp.array = _array(("nworld",), wp.int32)
+  skip: wp.array = _array(("nworld",), wp.int32)
+  obs_sum: wp.array = _array(("nworld", "nobs"), wp.float64, "the episode's Σ obs, for the normaliser")
+  obs_sumsq: wp.array = _array(("nworld", "nobs"), wp.float64)
+  obs_count: wp.array = _array(("nworld",), wp.int32)
+
+  @staticmethod
+  def zeros(sizes: Sizes) -> DeviceArrays:
+    dims = {**dataclasses.asdict(sizes), "ndesc": descriptors.NDESC}
+    return DeviceArrays(**{f.name: wp.zeros(tuple(dims[d] for d in f.metadata["shape"]), dtype=f.metadata["dtype"]) for f in dataclasses.fields(DeviceArrays)})
+
+
+@dataclasses.dataclass
+class ModelArrays:
+  """What the kernels read of the robot and its reward, constant for the rollout's life."""
+
+  weights: wp.array  # (nterms,) reward term weights
+  qpos0: wp.array  # (nq,) the model's reference pose
+  park_qpos: wp.array  # (nq,) where a finished world waits
+  joint_qposadr: wp.array  # (nact,)
+  joint_dofadr: wp.array  # (nact,)
+  joint_lower: wp.array  # (nact,)
+  joint_upper: wp.array  # (nact,)
+  geom_foot: wp.array  # (ngeom,) which foot a geom belongs to, −1 for none
+
+  @staticmethod
+  def of(layout: EnvLayout, mjm, weights: np.ndarray) -> ModelArrays:
+    f32, i32 = wp.float32, wp.int32
+    return ModelArrays(
+      wp.array(weights.astype(np.float32), dtype=f32),
+      wp.array(mjm.qpos0.astype(np.float32), dtype=f32),
+      wp.array(layout.park_qpos, dtype=f32),
+      wp.array(layout.joint_qposadr, dtype=i32),
+      wp.array(layout.joint_dofadr, dtype=i32),
+      wp.array(layout.joint_lower, dtype=f32),
+      wp.array(layout.joint_upper, dtype=f32),
+      wp.array(layout.geom_foot, dtype=i32),
+    )
+
+
 class Rollout:
   """Evaluates nworld parameter rows at once on one device; reusable across generations."""
 
@@ -122,45 +206,14 @@ class Rollout:
       self.m = mjw.put_model(self.mjm)
       self.m.opt.warn_overflow = 0  # overflows are read per world from d.overflow, not printed
       self.d = mjw.make_data(self.mjm, nworld=n, nconmax=self.nconmax, njmax=njmax)
-      f32, i32, f64 = wp.float32, wp.int32, wp.float64
-      self.params = wp.zeros((net.nparam, n), dtype=f32)  # a column per world: coalesced reads
-      self.obs = wp.zeros((n, L.nobs), dtype=f32)
-      self.x = wp.zeros((L.nobs, n), dtype=f32)
-      self.hidden = wp.zeros((net.nhidden, n), dtype=f32)
-      self.norm_mean = wp.zeros((ngroup, L.nobs), dtype=f32)
-      self.norm_std = wp.ones((ngroup, L.nobs), dtype=f32)
-      self.world_group = wp.zeros(n, dtype=i32)
       ngated = np.full(ngroup, net.ngated) if group_ngated is None else np.asarray(group_ngated)
       if ngated.shape != (ngroup,):
         raise ValueError(f"group_ngated has shape {ngated.shape}; expected {(ngroup,)}")
-      self.ngated: wp.array = wp.array(ngated.astype(np.int32), dtype=i32)
-      self.behaviour = wp.zeros(n, dtype=i32)
-      self.reset_seed = wp.zeros(n, dtype=i32)
-      self.noise_seed = wp.zeros(n, dtype=i32)
-      self.collect = wp.zeros(n, dtype=i32)
-      self.active = wp.zeros(n, dtype=i32)
-      self.feet = wp.zeros((n, max(L.nfeet, 1)), dtype=f32)
-      self.descriptors = wp.zeros((n, descriptors.NDESC), dtype=f32)
-      self.track = wp.zeros(n, dtype=wp.vec4)
-      self.returns = wp.zeros(n, dtype=f32)
-      self.term_sums = wp.zeros((n, len(env.terms)), dtype=f32)
-      self.lengths = wp.zeros(n, dtype=i32)
-      self.reasons = wp.zeros(n, dtype=i32)
-      self.episode_overflow = wp.zeros(n, dtype=i32)  # d.overflow as the episode ended
-      self.done = wp.zeros(n, dtype=i32)
-      self.reset_mask = wp.zeros(n, dtype=i32)
-      self.skip = wp.zeros(n, dtype=i32)
-      self.obs_sum = wp.zeros((n, L.nobs), dtype=f64)
-      self.obs_sumsq = wp.zeros((n, L.nobs), dtype=f64)
-      self.obs_count = wp.zeros(n, dtype=i32)
-      self.weights_wp: wp.array = wp.array(self.weights.astype(np.float32), dtype=f32)
-      self.qpos0: wp.array = wp.array(self.mjm.qpos0.astype(np.float32), dtype=f32)
-      self.park_qpos: wp.array = wp.array(L.park_qpos, dtype=f32)
-      self.joint_qposadr: wp.array = wp.array(L.joint_qposadr, dtype=i32)
-      self.joint_dofadr: wp.array = wp.array(L.joint_dofadr, dtype=i32)
-      self.joint_lower: wp.array = wp.array(L.joint_lower, dtype=f32)
-      self.joint_upper: wp.array = wp.array(L.joint_upper, dtype=f32)
-      self.geom_foot: wp.array = wp.array(L.geom_foot, dtype=i32)
+      sizes = Sizes(n, ngroup, net.nparam, L.nobs, net.nhidden, max(L.nfeet, 1), len(env.terms))
+      self.arrays = DeviceArrays.zeros(sizes)
+      self.arrays.norm_std.fill_(1.0)
+      self.arrays.ngated.assign(ngated.astype(np.int32))
+      self.consts = ModelArrays.of(L, self.mjm, self.weights)
     # The kernels' constant vector arguments, built once rather than at every launch.
     self.root_offset = wp.vec3(*L.root_offset)
     self.target = wp.vec2(*env.target)
@@ -197,7 +250,7 @@ class Rollout:
 
   def _reset(self) -> None:
     L, env = self.layout, self.env
-    mjw.reset_data(self.m, self.d, reset=self.reset_mask)
+    mjw.reset_data(self.m, self.d, reset=self.arrays.reset_mask)
     self._launch(
       reset.reset_worlds,
       self.nworld,
@@ -207,30 +260,30 @@ class Rollout:
         L.z_initial,
         self.target,
         self.env_cfg.reset_noise,
-        self.qpos0,
-        self.joint_qposadr,
-        self.park_qpos,
-        self.reset_mask,
-        self.reset_seed,
-        self.active,
+        self.consts.qpos0,
+        self.consts.joint_qposadr,
+        self.consts.park_qpos,
+        self.arrays.reset_mask,
+        self.arrays.reset_seed,
+        self.arrays.active,
         self.d.qpos,
         self.d.qvel,
-        self.track,
-        self.done,
-        self.skip,
-        self.returns,
-        self.term_sums,
-        self.lengths,
-        self.reasons,
-        self.episode_overflow,
-        self.feet,
-        self.descriptors,
-        self.obs_sum,
-        self.obs_sumsq,
-        self.obs_count,
+        self.arrays.track,
+        self.arrays.done,
+        self.arrays.skip,
+        self.arrays.returns,
+        self.arrays.term_sums,
+        self.arrays.lengths,
+        self.arrays.reasons,
+        self.arrays.episode_overflow,
+        self.arrays.feet,
+        self.arrays.descriptors,
+        self.arrays.obs_sum,
+        self.arrays.obs_sumsq,
+        self.arrays.obs_count,
       ],
     )
-    self._observe(self.skip)
+    self._observe(self.arrays.skip)
 
   def _observe(self, skip: wp.array | None = None) -> None:
     """Observes every world not done (or, after a reset, not marked in skip)."""
@@ -243,29 +296,48 @@ class Rollout:
         self.root_offset,
         L.z_initial,
         self.target,
-        self.joint_qposadr,
-        self.joint_dofadr,
-        self.joint_lower,
-        self.joint_upper,
+        self.consts.joint_qposadr,
+        self.consts.joint_dofadr,
+        self.consts.joint_lower,
+        self.consts.joint_upper,
         BEHAVIOUR_VALUE,
         self.d.qpos,
         self.d.qvel,
-        self.feet,
-        self.behaviour,
-        self.done if skip is None else skip,
-        self.obs,
+        self.arrays.feet,
+        self.arrays.behaviour,
+        self.arrays.done if skip is None else skip,
+        self.arrays.obs,
       ],
     )
 
   def _policy(self) -> None:
-    n, net, L, done = self.nworld, self.net, self.layout, self.done
+    n, net, L, done = self.nworld, self.net, self.layout, self.arrays.done
     self._launch(
       policy.normalize_inputs,
       (L.nobs, n),
-      [self.obs, self.norm_mean, self.norm_std, self.world_group, self.collect, done, self.x, self.obs_sum, self.obs_sumsq, self.obs_count],
+      [
+        self.arrays.obs,
+        self.arrays.norm_mean,
+        self.arrays.norm_std,
+        self.arrays.world_group,
+        self.arrays.collect,
+        done,
+        self.arrays.x,
+        self.arrays.obs_sum,
+        self.arrays.obs_sumsq,
+        self.arrays.obs_count,
+      ],
     )
-    self._launch(policy.hidden_layer, (net.nhidden - net.nhidden // 2, n), [self.ngated, self.params, self.x, self.world_group, done, self.hidden])
-    self._launch(policy.output_layer, (L.nact, n), [net.nin, self.noise_std, self.params, self.hidden, self.noise_seed, self.lengths, done, self.d.ctrl])
+    self._launch(
+      policy.hidden_layer,
+      (net.nhidden - net.nhidden // 2, n),
+      [self.arrays.ngated, self.arrays.params, self.arrays.x, self.arrays.world_group, done, self.arrays.hidden],
+    )
+    self._launch(
+      policy.output_layer,
+      (L.nact, n),
+      [net.nin, self.noise_std, self.arrays.params, self.arrays.hidden, self.arrays.noise_seed, self.arrays.lengths, done, self.d.ctrl],
+    )
 
   def _physics(self) -> None:
     for _ in range(self.substeps):
@@ -283,23 +355,25 @@ class Rollout:
         L.z_initial,
         self.target,
         L.dt,
-        self.joint_qposadr,
-        self.joint_lower,
-        self.joint_upper,
-        self.weights_wp,
+        self.consts.joint_qposadr,
+        self.consts.joint_lower,
+        self.consts.joint_upper,
+        self.consts.weights,
         self.d.qpos,
         self.d.ctrl,
-        self.behaviour,
-        self.done,
-        self.descriptors,
-        self.track,
-        self.returns,
-        self.term_sums,
+        self.arrays.behaviour,
+        self.arrays.done,
+        self.arrays.descriptors,
+        self.arrays.track,
+        self.arrays.returns,
+        self.arrays.term_sums,
       ],
     )
 
   def _describe(self) -> None:
-    self._launch(descriptors.describe, self.nworld, [self.env.root_kind, self.root_offset, self.d.qpos, self.feet, self.done, self.descriptors])
+    self._launch(
+      descriptors.describe, self.nworld, [self.env.root_kind, self.root_offset, self.d.qpos, self.arrays.feet, self.arrays.done, self.arrays.descriptors]
+    )
 
   def _terminate(self) -> None:
     env = self.env
@@ -313,25 +387,25 @@ class Rollout:
         min(env.pitch_limit, 1.0e30),
         self.env_cfg.max_steps,
         OVERFLOW_MASK,
-        self.park_qpos,
+        self.consts.park_qpos,
         self.d.overflow,
-        self.returns,
+        self.arrays.returns,
         self.d.qpos,
         self.d.qvel,
         self.d.ctrl,
-        self.lengths,
-        self.reasons,
-        self.done,
-        self.episode_overflow,
+        self.arrays.lengths,
+        self.arrays.reasons,
+        self.arrays.done,
+        self.arrays.episode_overflow,
       ],
     )
 
   def _feet_contact(self) -> None:
-    self.feet.zero_()
+    self.arrays.feet.zero_()
     self._launch(
       contacts.feet_contact,
       self.d.naconmax,
-      [self.layout.floor_geom, self.geom_foot, self.d.nacon, self.d.contact.geom, self.d.contact.worldid, self.done, self.feet],
+      [self.layout.floor_geom, self.consts.geom_foot, self.d.nacon, self.d.contact.geom, self.d.contact.worldid, self.arrays.done, self.arrays.feet],
     )
 
   def stages(self) -> dict:
@@ -349,8 +423,8 @@ class Rollout:
   def control_step(self, trajectory: Trajectory | None = None) -> None:
     """One control step of every world (launches only, unless recording a trajectory)."""
     if trajectory is not None:
-      trajectory.obs.append(self.obs.numpy().copy())
-      trajectory.live.append(self.done.numpy() == 0)
+      trajectory.obs.append(self.arrays.obs.numpy().copy())
+      trajectory.live.append(self.arrays.done.numpy() == 0)
     self._policy()
     if trajectory is not None:
       trajectory.ctrl.append(self.d.ctrl.numpy().copy())
@@ -392,9 +466,9 @@ class Rollout:
     t0 = time.perf_counter()
     with self._on_device():
       if worlds is None:
-        self.reset_mask.fill_(1)
+        self.arrays.reset_mask.fill_(1)
       else:
-        self.reset_mask.assign(np.asarray(worlds, dtype=np.int32))
+        self.arrays.reset_mask.assign(np.asarray(worlds, dtype=np.int32))
       self._reset()
     self.timing.episodes += time.perf_counter() - t0
 
@@ -420,13 +494,21 @@ class Rollout:
 
   def done_worlds(self) -> np.ndarray:
     """(nworld,) bool: which worlds' episodes have ended."""
-    return self._read(self.done)[0] != 0
+    return self._read(self.arrays.done)[0] != 0
 
   def results(self) -> RolloutResult:
     """The current per-world outcomes (a finished world's are final)."""
     t0 = time.perf_counter()
     returns, lengths, reasons, term_sums, overflow, obs_sum, obs_sumsq, obs_count, desc = self._read(
-      self.returns, self.lengths, self.reasons, self.term_sums, self.episode_overflow, self.obs_sum, self.obs_sumsq, self.obs_count, self.descriptors
+      self.arrays.returns,
+      self.arrays.lengths,
+      self.arrays.reasons,
+      self.arrays.term_sums,
+      self.arrays.episode_overflow,
+      self.arrays.obs_sum,
+      self.arrays.obs_sumsq,
+      self.arrays.obs_count,
+      self.arrays.descriptors,
     )
     result = RolloutResult(
       returns=returns.astype(np.float64),
@@ -471,18 +553,18 @@ class Rollout:
     zeros = np.zeros(n, dtype=np.int32)
     with self._on_device():
       if columns is None:
-        self.params.assign(np.ascontiguousarray(params.T, dtype=np.float32))
+        self.arrays.params.assign(np.ascontiguousarray(params.T, dtype=np.float32))
       else:
         for worlds in columns:
-          self.params[:, worlds].assign(np.ascontiguousarray(params[worlds].T, dtype=np.float32))
-      self.behaviour.assign(np.asarray(behaviour, dtype=np.int32))
-      self.reset_seed.assign(np.asarray(reset_seed, dtype=np.int32))
-      self.noise_seed.assign(np.asarray(noise_seed, dtype=np.int32))
-      self.world_group.assign(zeros if world_group is None else np.asarray(world_group, dtype=np.int32))
-      self.collect.assign(zeros if collect is None else np.asarray(collect, dtype=np.int32))
-      self.active.assign(np.ones(n, np.int32) if active is None else np.asarray(active, dtype=np.int32))
-      self.norm_mean.assign(np.zeros((self.ngroup, L.nobs), np.float32) if norm_mean is None else norm_mean.astype(np.float32))
-      self.norm_std.assign(np.ones((self.ngroup, L.nobs), np.float32) if norm_std is None else norm_std.astype(np.float32))
+          self.arrays.params[:, worlds].assign(np.ascontiguousarray(params[worlds].T, dtype=np.float32))
+      self.arrays.behaviour.assign(np.asarray(behaviour, dtype=np.int32))
+      self.arrays.reset_seed.assign(np.asarray(reset_seed, dtype=np.int32))
+      self.arrays.noise_seed.assign(np.asarray(noise_seed, dtype=np.int32))
+      self.arrays.world_group.assign(zeros if world_group is None else np.asarray(world_group, dtype=np.int32))
+      self.arrays.collect.assign(zeros if collect is None else np.asarray(collect, dtype=np.int32))
+      self.arrays.active.assign(np.ones(n, np.int32) if active is None else np.asarray(active, dtype=np.int32))
+      self.arrays.norm_mean.assign(np.zeros((self.ngroup, L.nobs), np.float32) if norm_mean is None else norm_mean.astype(np.float32))
+      self.arrays.norm_std.assign(np.ones((self.ngroup, L.nobs), np.float32) if norm_std is None else norm_std.astype(np.float32))
     self.timing.upload += time.perf_counter() - t0
 
   def evaluate(self, *args, trajectory: Trajectory | None = None, **kwargs) -> RolloutResult:
