@@ -304,7 +304,7 @@ def test_generations_in_which_every_candidate_failed_take_no_step_and_stop_the_r
   rec = read(str(tmp_path / "seed_1.mcap"))
   assert [g["es_step"] for g in rec.generations] == [True, True, False, False, False]
   assert [g["failed_in_a_row"] for g in rec.generations] == [0, 0, 1, 2, 3]
-  assert (rec.checkpoints[-1]["generation"], rec.checkpoints[-1]["adam_t"], rec.checkpoints[-1]["failed_in_a_row"]) == (5, 2, 3)
+  assert (rec.checkpoints[-1]["generation"], rec.checkpoints[-1]["es"]["t"], rec.checkpoints[-1]["failed_in_a_row"]) == (5, 2, 3)
   assert not (tmp_path / "summary.json").exists()
 
 

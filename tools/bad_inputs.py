@@ -4,7 +4,7 @@ it; tests/test_bad_input.py runs every case). ``{dir}`` stands for a scratch dir
 ``{dir}/corrupt`` a run whose log is corrupted, ``{dir}/junk.mcap``
 a file that is not MCAP, ``{dir}/cut.mcap`` a log cut after its first bytes."""
 
-ES_KEYS = "es.beta1, es.beta2, es.epsilon, es.lr, es.lr_decay, es.name, es.normalizer_all, es.normalizer_fraction, es.normalizer_var_floor, es.pairs, es.rank_within, es.sigma, es.weight_decay"
+ES_KEYS = "es.beta1, es.beta2, es.epsilon, es.lr, es.lr_decay, es.name, es.normalizer_all, es.normalizer_fraction, es.normalizer_var_floor, es.pairs, es.rank_within, es.sigma, es.sigma_lr, es.weight_decay"
 TOP_KEYS = "auto_resume, budget_steps, checkpoint_every, device, env, es, experiment, max_failed_generations, max_generations, network, physics, quiet, replications, resume, resume_force, rollout, seed, strategy, together, wall_limit"
 
 # (program, arguments, the error line after "<program>: error: ")
@@ -13,12 +13,13 @@ CASES: list[tuple[str, list[str], str]] = [
   ("warpevo-train", ["network=lstm"], "unknown network 'lstm'; valid choices: gated, standard"),
   ("warpevo-train", ["strategy=third"], "unknown strategy 'third'; valid choices: paired, per_behaviour"),
   ("warpevo-train", ["-m", "strategy=paired,third"], "unknown strategy 'third'; valid choices: paired, per_behaviour"),
-  ("warpevo-train", ["es=cma"], "unknown es 'cma'; valid choices: openai"),
+  ("warpevo-train", ["es=cma"], "unknown es 'cma'; valid choices: cmaes, openai, pgpe, snes"),
   ("warpevo-train", ["experiment=paper"], "unknown experiment 'paper'; valid choices: large_population, paper_ant, paper_hopper, quickstart"),
   ("warpevo-train", ["es.sigma=0"], "es.sigma=0.0 must be > 0"),
   ("warpevo-train", ["es.sigma=-0.1"], "es.sigma=-0.1 must be > 0"),
   ("warpevo-train", ["es.lr=0"], "es.lr=0.0 must be > 0"),
-  ("warpevo-train", ["es.name=cma"], "unknown es.name 'cma'; valid choices: openai"),
+  ("warpevo-train", ["es=snes", "es.sigma_lr=-1"], "es.sigma_lr=-1.0 must be > 0"),
+  ("warpevo-train", ["es.name=cma"], "unknown es.name 'cma'; valid choices: openai, pgpe, snes, cmaes"),
   ("warpevo-train", ["es.normalizer_var_floor=0"], "es.normalizer_var_floor=0.0 must be > 0"),
   ("warpevo-train", ["es.lr_decay=1.5"], "es.lr_decay=1.5 must be in (0, 1]"),
   ("warpevo-train", ["budget_steps=0"], "budget_steps=0 must be > 0"),

@@ -32,9 +32,7 @@ def to_message(state: ReplicationState) -> dict:
     "failed_in_a_row": state.failed_in_a_row,
     "wall_time": state.wall_time,
     "theta": encode(state.es.theta),
-    "adam_m": encode(state.es.m),
-    "adam_v": encode(state.es.v),
-    "adam_t": state.es.t,
+    "es": {f.name: _field(getattr(state.es, f.name)) for f in dataclasses.fields(state.es)},
     "norm_sum": encode(state.norm.total),
     "norm_sumsq": encode(state.norm.total_sq),
     "norm_count": state.norm.count,
@@ -42,6 +40,23 @@ def to_message(state: ReplicationState) -> dict:
     "pending": None if state.pending is None else {"theta": encode(state.pending.theta), "generation": state.pending.generation},
     "best": {"best": state.best.encoded(), "best_post": state.best_post.encoded()},
   }
+
+
+def _field(value):
+  return encode(value) if isinstance(value, np.ndarray) else value
+
+
+def _es(msg: dict, like):
+  """The ES state a checkpoint holds, of `like`'s type and shapes; a log before schema v4 (OpenAI-ES) kept
+  its Adam state as top-level adam_m, adam_v and adam_t."""
+  fields = msg["es"] if "es" in msg else {"theta": msg["theta"], "m": msg["adam_m"], "v": msg["adam_v"], "t": msg["adam_t"]}
+  values = {}
+  for f in dataclasses.fields(like):
+    old = getattr(like, f.name)
+    if f.name not in fields:
+      raise ValueError(f"checkpoint holds no es.{f.name}: it was written by another ES than {type(like).__module__}")
+    values[f.name] = decode(fields[f.name], old.shape) if isinstance(old, np.ndarray) else type(old)(fields[f.name])
+  return type(like)(**values)
 
 
 def from_message(msg: dict, like: ReplicationState) -> ReplicationState:
@@ -62,7 +77,7 @@ def from_message(msg: dict, like: ReplicationState) -> ReplicationState:
   norm = dataclasses.replace(like.norm, total=decode(msg["norm_sum"], (nobs,)), total_sq=decode(msg["norm_sumsq"], (nobs,)), count=msg["norm_count"])
   p = msg["pending"]
   return ReplicationState(
-    es=type(like.es)(decode(msg["theta"], (nparam,)), decode(msg["adam_m"], (nparam,)), decode(msg["adam_v"], (nparam,)), msg["adam_t"]),
+    es=_es(msg, like.es),
     norm=norm,
     rng=rng,
     generation=msg["generation"],

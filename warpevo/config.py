@@ -81,13 +81,17 @@ class StrategyConfig:
 @dataclass
 class ESConfig:
   name: str = "openai"
-  """The ES algorithm (OpenAI-ES, Salimans et al. 2017)."""
+  """The ES algorithm (warpevo.es.ALGORITHMS): openai (OpenAI-ES, Salimans et al. 2017: the study's), pgpe
+  (Sehnke et al. 2010), snes (Schaul et al. 2011) or cmaes (separable CMA-ES, Ros & Hansen 2008); each
+  samples antithetic pairs. conf/es/ holds each one's defaults."""
   pairs: int = 20
   """Antithetic pairs per generation (2·pairs perturbed evaluations)."""
   sigma: float = 0.02
-  """Perturbation std."""
+  """Perturbation std (pgpe, snes, cmaes: its starting value, adapted from there)."""
   lr: float = 0.01
-  """Adam stepsize."""
+  """Adam stepsize (openai, pgpe's centre); snes: the mean's learning rate η_μ; cmaes: not used."""
+  sigma_lr: float | None = None
+  """pgpe: σ's stepsize α_σ (null: 0.1); snes: η_σ (null: (3 + ln d)/(5√d)); not used by openai and cmaes."""
   lr_decay: float = 1.0
   """Adam step t takes the stepsize lr·lr_decay^(t−1): 1 keeps it constant (the study); below 1 it shrinks
   every generation (a schedule: large steps while the behaviours are found, smaller ones to refine them;
@@ -249,6 +253,7 @@ def validate(cfg: Config) -> None:
   for key, value in positive.items():
     _check(value > 0, f"{key}={value} must be > 0")
   _check(0 < cfg.es.lr_decay <= 1, f"es.lr_decay={cfg.es.lr_decay} must be in (0, 1]")
+  _check(cfg.es.sigma_lr is None or cfg.es.sigma_lr > 0, f"es.sigma_lr={cfg.es.sigma_lr} must be > 0")
   _check(cfg.max_generations is None or cfg.max_generations > 0, f"max_generations={cfg.max_generations} must be > 0")
   _check(cfg.wall_limit is None or cfg.wall_limit > 0, f"wall_limit={cfg.wall_limit} must be > 0")
   _check(0 <= cfg.es.beta1 < 1 and 0 <= cfg.es.beta2 < 1, f"es.beta1={cfg.es.beta1}, es.beta2={cfg.es.beta2} must be in [0, 1)")

@@ -114,7 +114,7 @@ class Replication:
     self.ntrain = self.individuals * self.strategy.episodes  # training episodes a generation
     self.algorithm = ALGORITHMS[cfg.es.name]  # es.name's module: its ESState, ask and tell
     rng = np.random.default_rng(seed)
-    es = self.algorithm.ESState.init(net.init(rng, cfg.network.init_norm_hidden, cfg.network.init_norm_out))
+    es = self.algorithm.ESState.init(net.init(rng, cfg.network.init_norm_hidden, cfg.network.init_norm_out), cfg.es)
     self.state = ReplicationState(es, Normalizer.init(net.nin, cfg.es.normalizer_var_floor), rng)
     self.post_reset_seed, self.post_noise_seed = post_seeds(seed, cfg.strategy.post_episodes)
     self.started = time.perf_counter()  # the clock wall_time counts from (moved back on resume)

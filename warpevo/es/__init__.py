@@ -3,6 +3,6 @@
 
 from types import ModuleType
 
-from . import openai
+from . import cmaes, openai, pgpe, snes
 
-ALGORITHMS: dict[str, ModuleType] = {"openai": openai}
+ALGORITHMS: dict[str, ModuleType] = {"openai": openai, "pgpe": pgpe, "snes": snes, "cmaes": cmaes}

@@ -13,6 +13,7 @@ import dataclasses
 import numpy as np
 
 from ..config import ESConfig
+from . import adam
 
 
 @dataclasses.dataclass
@@ -25,7 +26,8 @@ class ESState:
   t: int = 0  # Adam steps taken
 
   @staticmethod
-  def init(theta: np.ndarray) -> ESState:
+  def init(theta: np.ndarray, cfg: ESConfig | None = None) -> ESState:
+    """The state at θ (every algorithm's init takes its ESConfig: σ starts there for those that adapt it)."""
     return ESState(theta=theta.astype(np.float64).copy(), m=np.zeros_like(theta, np.float64), v=np.zeros_like(theta, np.float64))
 
 
@@ -47,9 +49,5 @@ def gradient(eps: np.ndarray, utility: np.ndarray) -> np.ndarray:
 def tell(state: ESState, eps: np.ndarray, utility: np.ndarray, cfg: ESConfig) -> ESState:
   """The next state after one Adam step along −g + weight_decay·θ."""
   direction = -gradient(eps, utility) + cfg.weight_decay * state.theta
-  t = state.t + 1
-  m = cfg.beta1 * state.m + (1.0 - cfg.beta1) * direction
-  v = cfg.beta2 * state.v + (1.0 - cfg.beta2) * direction * direction
-  a = cfg.lr * cfg.lr_decay ** (t - 1) * np.sqrt(1.0 - cfg.beta2**t) / (1.0 - cfg.beta1**t)
-  theta = state.theta - a * m / (np.sqrt(v) + cfg.epsilon)
+  theta, m, v, t = adam.step(state.theta, state.m, state.v, state.t, direction, cfg)
   return ESState(theta=theta, m=m, v=v, t=t)

@@ -8,7 +8,7 @@ from __future__ import annotations
 
 import json
 
-SCHEMA_VERSION = 3
+SCHEMA_VERSION = 4
 
 _ARRAY = {
   "type": "object",
@@ -78,9 +78,6 @@ CHANNELS: dict[str, dict] = {
       "training",
       "post_evaluations",
       "theta",
-      "adam_m",
-      "adam_v",
-      "adam_t",
       "norm_sum",
       "norm_sumsq",
       "norm_count",
@@ -96,10 +93,11 @@ CHANNELS: dict[str, dict] = {
       "post_evaluations": {"type": "integer"},
       "failed_in_a_row": {"type": "integer", "description": "generations in a row with no ES step (every episode failed); v3"},
       "wall_time": {"type": "number"},
-      "theta": _ARRAY,
-      "adam_m": _ARRAY,
-      "adam_v": _ARRAY,
-      "adam_t": {"type": "integer"},
+      "theta": _ARRAY | {"description": "the ES's centre (its state's theta)"},
+      "es": {"type": "object", "description": "the ES algorithm's state (es.name's ESState): each field an array (see above) or a number; v4"},
+      "adam_m": _ARRAY | {"description": "before v4 (OpenAI-ES only): the Adam first moment, now es.m"},
+      "adam_v": _ARRAY | {"description": "before v4: the Adam second moment, now es.v"},
+      "adam_t": {"type": "integer", "description": "before v4: Adam steps taken, now es.t"},
       "norm_sum": _ARRAY,
       "norm_sumsq": _ARRAY,
       "norm_count": {"type": "number"},
