@@ -1,4 +1,4 @@
-"""A replication's state (``trainer.ReplicationState``) as a /checkpoint message and back, whole: ES state,
+"""A replication's state (``replication.ReplicationState``) as a /checkpoint message and back, whole: ES state,
 normaliser, RNG state, the individual awaiting post-evaluation, best records and counters, so a run resumed
 from a checkpoint continues exactly as it would have. Arrays go through warpevo.log.arrays (no pickle);
 shapes and dtypes are checked on the way back."""
@@ -10,7 +10,7 @@ import dataclasses
 import numpy as np
 
 from .log.arrays import decode, encode
-from .trainer import Pending, Record, ReplicationState
+from .replication import Pending, Record, ReplicationState
 
 _RNG_INTS = ("state", "inc", "has_uint32", "uinteger")
 

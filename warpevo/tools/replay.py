@@ -78,8 +78,8 @@ def replay(run: str | RunRecord, out: str | None, device: str, episodes: int, dr
   from warpevo.config import from_dict
   from warpevo.envs import BEHAVIOURS, get_env
   from warpevo.envs.layout import policy_network
+  from warpevo.replication import post_seeds
   from warpevo.rollout import Rollout, Trajectory
-  from warpevo.trainer import post_seeds
 
   rec = read(run) if isinstance(run, str) else run
   path = rec.path
