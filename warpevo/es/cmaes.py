@@ -26,6 +26,7 @@ import dataclasses
 import numpy as np
 
 from ..config import ESConfig
+from .sampling import mirrored
 
 
 @dataclasses.dataclass
@@ -77,11 +78,7 @@ class Constants:
 def ask(state: ESState, rng: np.random.Generator, cfg: ESConfig) -> tuple[np.ndarray, np.ndarray]:
   """(z (B, nparam), candidates (2B, nparam)) with candidates interleaved +, −."""
   z = rng.standard_normal((cfg.pairs, state.theta.size))
-  y = np.sqrt(state.c) * z
-  candidates = np.empty((2 * cfg.pairs, state.theta.size))
-  candidates[0::2] = state.theta + state.sigma * y
-  candidates[1::2] = state.theta - state.sigma * y
-  return z, candidates
+  return z, mirrored(state.theta, state.sigma * np.sqrt(state.c) * z)
 
 
 def tell(state: ESState, z: np.ndarray, utility: np.ndarray, cfg: ESConfig) -> ESState:

@@ -14,6 +14,7 @@ import numpy as np
 
 from ..config import ESConfig
 from . import adam
+from .sampling import mirrored
 
 
 @dataclasses.dataclass
@@ -34,10 +35,7 @@ class ESState:
 def ask(state: ESState, rng: np.random.Generator, cfg: ESConfig) -> tuple[np.ndarray, np.ndarray]:
   """(eps (B, nparam), candidates (2B, nparam)) with candidates interleaved +, −."""
   eps = rng.standard_normal((cfg.pairs, state.theta.size))
-  candidates = np.empty((2 * cfg.pairs, state.theta.size))
-  candidates[0::2] = state.theta + cfg.sigma * eps
-  candidates[1::2] = state.theta - cfg.sigma * eps
-  return eps, candidates
+  return eps, mirrored(state.theta, cfg.sigma * eps)
 
 
 def gradient(eps: np.ndarray, utility: np.ndarray) -> np.ndarray:

@@ -21,6 +21,7 @@ import numpy as np
 
 from ..config import ESConfig
 from . import adam
+from .sampling import mirrored
 
 SIGMA_LR = 0.1
 """α_σ when ``es.sigma_lr`` is null."""
@@ -48,10 +49,7 @@ class ESState:
 def ask(state: ESState, rng: np.random.Generator, cfg: ESConfig) -> tuple[np.ndarray, np.ndarray]:
   """(ε (B, nparam), candidates (2B, nparam)) with candidates interleaved +, −."""
   eps = state.sigma * rng.standard_normal((cfg.pairs, state.theta.size))
-  candidates = np.empty((2 * cfg.pairs, state.theta.size))
-  candidates[0::2] = state.theta + eps
-  candidates[1::2] = state.theta - eps
-  return eps, candidates
+  return eps, mirrored(state.theta, eps)
 
 
 def tell(state: ESState, eps: np.ndarray, utility: np.ndarray, cfg: ESConfig) -> ESState:

@@ -23,6 +23,7 @@ import dataclasses
 import numpy as np
 
 from ..config import ESConfig
+from .sampling import mirrored
 
 
 @dataclasses.dataclass
@@ -41,10 +42,7 @@ class ESState:
 def ask(state: ESState, rng: np.random.Generator, cfg: ESConfig) -> tuple[np.ndarray, np.ndarray]:
   """(s (B, nparam), candidates (2B, nparam)) with candidates interleaved +, −."""
   s = rng.standard_normal((cfg.pairs, state.theta.size))
-  candidates = np.empty((2 * cfg.pairs, state.theta.size))
-  candidates[0::2] = state.theta + state.sigma * s
-  candidates[1::2] = state.theta - state.sigma * s
-  return s, candidates
+  return s, mirrored(state.theta, state.sigma * s)
 
 
 def rank_utilities(utility: np.ndarray) -> np.ndarray:
