@@ -14,9 +14,9 @@ pytestmark = pytest.mark.gpu
 
 @pytest.mark.parametrize("env", ["hopper", "ant"])
 def test_cuda_graph_matches_eager_launches(env):
-  """The captured graph runs the same launches as the eager loop (the device machine has no CPU backend,
+  """The captured graph runs the same launches as the eager loop (a GPU install may lack Warp's CPU backend,
   so the CPU comparison is the physics tests' job), so they agree as repeats of one rollout do (next test):
-  a tighter 1e-4 failed once for the Ant on an H100 (2026-12-15, passing on the rerun)."""
+  repeats differ by MJWarp's atomic sums, hence the 5e-3 tolerance rather than a bit-exact one."""
   n = 64
   graph = make_rollout(env, n, max_steps=60, device="cuda:0")
   eager = make_rollout(env, n, max_steps=60, device="cuda:0")
@@ -35,7 +35,7 @@ def test_cuda_graph_matches_eager_launches(env):
 def test_cuda_graph_replays_and_stops_early():
   """Repeats of the same episodes on the GPU are not bit-identical (MJWarp orders contacts and sums with
   atomics; its DeterminismType.ALL did not change that in mujoco-warp 4.0.0, BENCHMARKS.md "GPU repeatability"):
-  returns agree to 0.5% (measured on an H100: up to 0.4% and 0.11 absolute over 256 falling Hoppers)."""
+  returns agree to 0.5%."""
   n = 256
   r = make_rollout("hopper", n, max_steps=500, device="cuda:0")
   params = np.zeros((n, r.net.nparam))  # every Hopper falls within ~60 steps
