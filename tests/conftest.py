@@ -14,9 +14,8 @@ import pytest  # noqa: E402
 import warp as wp  # noqa: E402
 
 import warpevo.device  # noqa: E402,F401  (configures Warp's logging)
-from warpevo import checkpoint  # noqa: E402
+from warpevo import checkpoint, envs  # noqa: E402
 from warpevo.config import EnvConfig, NetworkConfig, PhysicsConfig, RolloutConfig  # noqa: E402
-from warpevo.envs import get_env  # noqa: E402
 from warpevo.network import NetworkSpec  # noqa: E402
 from warpevo.rollout import Rollout  # noqa: E402
 from warpevo.trainer import Trainer  # noqa: E402
@@ -34,12 +33,12 @@ def pytest_collection_modifyitems(config, items):
 def make_rollout(
   env_name: str, nworld: int, max_steps: int = 50, device: str = "cpu", network: NetworkConfig | None = None, physics: PhysicsConfig | None = None, **env_kw
 ) -> Rollout:
-  env = get_env(env_name)
-  net_cfg = network or NetworkConfig(hidden=env.hidden)
+  env_cfg = EnvConfig(name=env_name, max_steps=max_steps, **env_kw)
+  net_cfg = network or NetworkConfig(hidden=envs.builtin_hidden(env_name))
   nin = {"hopper": 17, "ant": 30}[env_name]
   nout = {"hopper": 3, "ant": 8}[env_name]
   net = NetworkSpec.build(net_cfg, nin, nout)
-  return Rollout(env, EnvConfig(name=env_name, max_steps=max_steps, **env_kw), physics or PhysicsConfig(), net, nworld, device, RolloutConfig(check_every=10))
+  return Rollout(envs.spec(env_cfg), env_cfg, physics or PhysicsConfig(), net, nworld, device, RolloutConfig(check_every=10))
 
 
 def bench_metrics(capsys, case: str) -> dict[str, str]:

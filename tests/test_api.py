@@ -6,8 +6,8 @@ import numpy as np
 import pytest
 
 import warpevo
+from warpevo import envs
 from warpevo.config import from_dict
-from warpevo.envs import get_env
 from warpevo.envs.layout import policy_network
 from warpevo.log.reader import read
 from warpevo.rollout import Rollout, Trajectory
@@ -34,7 +34,7 @@ def log(tmp_path_factory):
 def test_act_takes_the_rollouts_actions(log):
   policy = warpevo.Policy.load(str(log))
   cfg = from_dict(read(str(log)).config)
-  env = get_env(cfg.env.name)
+  env = envs.spec(cfg.env)
   assert policy.env == "hopper" and policy.net == policy_network(env, cfg.physics, cfg.network) and policy.net.ngated > 0
   r = Rollout(env, cfg.env, cfg.physics, policy.net, 2, "cpu", cfg.rollout)
   traj = Trajectory()

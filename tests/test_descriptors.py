@@ -5,7 +5,8 @@ import numpy as np
 import pytest
 from conftest import make_rollout, random_params
 
-from warpevo import descriptors
+from warpevo import descriptors, envs
+from warpevo.config import EnvConfig
 from warpevo.rollout import REASONS, Trajectory
 
 
@@ -78,9 +79,13 @@ def _episodes(**columns) -> dict[str, np.ndarray]:
   return base
 
 
+def classes(name: str) -> envs.Classes:
+  return envs.spec(EnvConfig(name=name, reward_variant="progress" if name in ("walker2d", "half_cheetah") else "paper")).classes
+
+
 def test_hopper_classes():
   d = _episodes(dx=[5.0, 0.99, -0.99, -3.0, 8.0], reason=[2, 2, 2, 2, REASONS.index("fell")])
-  got = descriptors.classify("hopper", np.array([0, 1, 1, 1, 0]), d)
+  got = descriptors.classify(classes("hopper"), np.array([0, 1, 1, 1, 0]), d)
   assert got.tolist() == ["forward", "in place", "in place", "backward", "falls"]
 
 
@@ -89,15 +94,16 @@ def test_ant_classes_follow_the_commanded_heading():
   angle = np.radians([45.0, 20.0, -45.0, -45.0, 60.0, 0.0])
   dist = np.array([10.0, 10.0, 10.0, 10.0, 10.0, 0.5])
   d = _episodes(dx=dist * np.cos(angle), dy=dist * np.sin(angle))
-  got = descriptors.classify("ant", np.array([0, 0, 1, 0, 0, 1]), d)
+  got = descriptors.classify(classes("ant"), np.array([0, 0, 1, 0, 0, 1]), d)
   assert got.tolist() == ["commanded heading", "another heading", "commanded heading", "another heading", "commanded heading", "stays"]
 
 
 def test_summary_counts_every_episode_once():
   d = _episodes(dx=[5.0, 0.2, -2.0, 3.0])
-  s = descriptors.summary("hopper", np.array([0, 1, 1, 0]), d)
+  s = descriptors.summary(classes("hopper"), np.array([0, 1, 1, 0]), d)
   assert s[0]["classes"] == {"forward": 2, "in place": 0, "backward": 0, "falls": 0}
   assert s[1]["classes"] == {"forward": 0, "in place": 1, "backward": 1, "falls": 0}
   assert s[0]["means"]["dx"] == pytest.approx(4.0) and s[1]["means"]["dx"] == pytest.approx(-0.9)
-  with pytest.raises(ValueError, match="valid choices: hopper, ant"):
-    descriptors.classify("walker", np.zeros(4, int), d)
+  for robot in ("walker2d", "half_cheetah"):  # forward and backward, commanded
+    s = descriptors.summary(classes(robot), np.array([0, 1, 1, 0]), d)
+    assert classes(robot).commanded == ("forward", "backward") and s[1]["classes"]["backward"] == 1

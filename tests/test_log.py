@@ -296,7 +296,6 @@ def test_report_behaviours_classifies_every_replications_best_policy(runs, tmp_p
   """--behaviours: per condition and command, the replications' majority classes add up to the
   replications, the count performing the command as named is the one a replay of each policy gives, Fisher's
   p compares the two conditions, and the scatter and the typical replication's filmstrips are written."""
-  from warpevo import descriptors
   from warpevo.tools import behaviours
 
   assert report.main([str(runs), "--out", str(tmp_path), "--behaviours", "--episodes", "2"]) == 0
@@ -306,7 +305,7 @@ def test_report_behaviours_classifies_every_replications_best_policy(runs, tmp_p
     r = behaviours.replay_condition(recs, 2, "cpu")
     for b in range(2):
       assert sum(sum(c[b].values()) for c in r.counts) == 2 * len(recs)  # every episode in one class
-      named = descriptors.COMMANDED["hopper"][b]
+      named = r.classes.commanded[b]
       assert f"| {report.label(key)} | {b + 1} | {named} | {r.performing(b)} of {len(recs)} |" in text
   assert "| hopper / standard / paired | hopper / standard / per_behaviour |" in text
   assert (tmp_path / "behaviours.png").stat().st_size > 1000

@@ -6,13 +6,15 @@ import numpy as np
 import pytest
 import warp as wp
 
-from warpevo import physics
-from warpevo.config import PhysicsConfig
-from warpevo.envs import get_env
+from warpevo import envs, physics
+from warpevo.config import EnvConfig, PhysicsConfig
+
+ROBOTS = ["hopper", "ant", "walker2d", "half_cheetah"]
 
 
 def model(name):
-  return physics.load_model(get_env(name), PhysicsConfig())
+  variant = "progress" if name in ("walker2d", "half_cheetah") else "paper"
+  return physics.load_model(envs.spec(EnvConfig(name=name, reward_variant=variant)), PhysicsConfig())
 
 
 def test_masses_density_1000():
@@ -21,10 +23,28 @@ def test_masses_density_1000():
   assert a.body_mass.sum() == pytest.approx(182.2, abs=0.05)
   sphere = a.geom(a.geom("torso_geom").id)
   assert 1000 * 4 / 3 * np.pi * sphere.size[0] ** 3 == pytest.approx(65.45, abs=0.01)
+  # Walker2d: the Hopper's torso (3.665 kg) and two of its legs with a 0.2 m foot (4.058 + 2.781 + 3.167 kg).
+  assert model("walker2d").body_mass.sum() == pytest.approx(23.68, abs=0.01)
+  cheetah = model("half_cheetah")
+  assert cheetah.body_mass.sum() == pytest.approx(21.18, abs=0.01)
+  r = 0.046  # every capsule's radius; the torso's half-length 0.5, the others' as pybullet's sizes
+  half = {"torso_geom": 0.5, "head_geom": 0.15, "bthigh_geom": 0.145, "bshin_geom": 0.15, "bfoot_geom": 0.094}
+  half |= {"fthigh_geom": 0.133, "fshin_geom": 0.106, "ffoot_geom": 0.07}
+  capsules = sum(1000 * (np.pi * r * r * 2 * h + 4 / 3 * np.pi * r**3) for h in half.values())
+  assert cheetah.body_mass.sum() == pytest.approx(capsules, rel=1e-6)
 
 
-@pytest.mark.parametrize("name,torque", [("hopper", 75.0), ("ant", 250.0)])
-def test_torque_limits(name, torque):
+GEARS = {
+  "hopper": [75.0] * 3,  # pybullet's power 0.75 · 100
+  "ant": [250.0] * 8,  # 2.5 · 100
+  "walker2d": [40.0, 40.0, 12.0, 40.0, 40.0, 12.0],  # 0.40 · (100, 100, 30) per leg
+  "half_cheetah": [108.0, 81.0, 54.0, 126.0, 54.0, 27.0],  # 0.90 · (120, 90, 60, 140, 60, 30)
+}
+
+
+@pytest.mark.parametrize("name", ROBOTS)
+def test_torque_limits(name):
+  torque = np.array(GEARS[name])
   m = model(name)
   d = mujoco.MjData(m)
   dofs = m.jnt_dofadr[m.actuator_trnid[:, 0]]
@@ -49,7 +69,7 @@ def test_joint_ranges_and_dt():
   assert a.geom_friction[floor, 0] == pytest.approx(0.8)
 
 
-@pytest.mark.parametrize("name", ["hopper", "ant"])
+@pytest.mark.parametrize("name", ROBOTS)
 def test_mjwarp_cpu_matches_mujoco_c(name):
   """200 steps under random controls, through falls and ground impacts. Each MJWarp step starts from
   MuJoCo C's state and must land within 1e-5 of C's next qpos; the free-running MJWarp trajectory must
@@ -84,5 +104,23 @@ def test_mjwarp_cpu_matches_mujoco_c(name):
 def test_contact_capacity_from_model():
   assert physics.contact_capacity(model("hopper")) == (8, 8 * 3 + 3)  # elliptic: condim rows per contact
   assert physics.contact_capacity(model("ant")) == (25, 25 * 3 + 8)
-  pyramidal = physics.load_model(get_env("ant"), PhysicsConfig(cone="pyramidal"))
+  pyramidal = physics.load_model(envs.spec(EnvConfig(name="ant")), PhysicsConfig(cone="pyramidal"))
   assert physics.contact_capacity(pyramidal) == (25, 25 * 4 + 8)
+
+
+def test_new_robots_limp():
+  """Unactuated for 2 s: the Walker2d collapses below its z_fall (0.8 m); the HalfCheetah sinks onto its two
+  feet, held by its joint limits, no thigh or shin (the contacts that end its episode) on the floor."""
+  for name in ("walker2d", "half_cheetah"):
+    m = model(name)
+    d = mujoco.MjData(m)
+    for _ in range(int(2.0 / m.opt.timestep)):
+      mujoco.mj_step(m, d)
+    spec = envs.spec(EnvConfig(name=name, reward_variant="progress"))
+    z = d.xpos[m.body(spec.torso).id][2]
+    floor = physics.floor_geom(m)
+    touching = {m.geom(int(g)).name for c in d.contact[: d.ncon] for g in c.geom if floor in c.geom and g != floor}
+    if name == "walker2d":
+      assert z < spec.z_fall
+    else:
+      assert touching == {"bfoot_geom", "ffoot_geom"} and 0.2 < z < 0.6

@@ -1,10 +1,16 @@
 """Observation layout and values against hand-computed states (docs/protocol.md, "Observation")."""
 
+import dataclasses
 import math
 
 import numpy as np
 import pytest
 import warp as wp
+
+from warpevo import envs
+from warpevo.config import EnvConfig, NetworkConfig, PhysicsConfig
+from warpevo.network import NetworkSpec
+from warpevo.rollout import Rollout
 
 RANGE_THIGH = (math.radians(-150), 0.0)
 RANGE_FOOT = (math.radians(-45), math.radians(45))
@@ -73,3 +79,16 @@ def test_ant_posed_with_yaw_and_clip(ant4):
   assert o[10] == pytest.approx(rel(1.0, *ankle_fl), abs=1e-6)
   assert o[23] == pytest.approx(-0.3, abs=1e-6)
   np.testing.assert_allclose(o[24:], [1, 0, 0, 1, 0, 5])
+
+
+def test_blocks_go_where_the_robot_lists_them(hopper4):
+  """A robot that observes its feet, then its torso, and not its joints: the same values, moved."""
+  robot = dataclasses.replace(envs.robot_of(EnvConfig(name="hopper")), observation=["feet", "torso"])
+  env_cfg = EnvConfig(name="hopper", robot=robot)
+  net = NetworkSpec.build(NetworkConfig(hidden=8), 1 + 8 + 2, 3)
+  r = Rollout(envs.spec(env_cfg), env_cfg, PhysicsConfig(), net, 4, "cpu")
+  qpos, qvel = [0.7, 0.3, 0.2, -0.5, -1.0, 0.3], [1.0, -0.4, 0.6, 2.0, -3.0, 10.0]
+  full = observe(hopper4, qpos, qvel, [1.0], behaviour=1)
+  moved = observe(r, qpos, qvel, [1.0], behaviour=1)
+  assert r.layout.nobs == 11 and r.layout.obs_bases == (1, -1, 0, 9)
+  np.testing.assert_array_equal(moved, np.concatenate([full[14:15], full[:8], full[15:]]))

@@ -9,8 +9,8 @@ import pytest
 import warp as wp
 from conftest import random_params
 
+from warpevo import envs
 from warpevo.config import EnvConfig, NetworkConfig, PhysicsConfig, RolloutConfig
-from warpevo.envs import get_env, reward_weights
 from warpevo.network import NetworkSpec
 from warpevo.rollout import Rollout
 
@@ -21,12 +21,13 @@ TARGET = np.array([1000.0, 0.0])
 
 def record(env_name, variant, jump_weight, displacement_weight=1.0):
   """Runs STEPS control steps with termination off; returns the rollout and per-step qpos/ctrl."""
-  env = dataclasses.replace(get_env(env_name), z_fall=-1e9, pitch_limit=1e9)
+  env_cfg = EnvConfig(name=env_name, max_steps=1000, reward_variant=variant, jump_weight=jump_weight, displacement_weight=displacement_weight)
+  env = dataclasses.replace(envs.spec(env_cfg), z_fall=-1e9, pitch_limit=1e9)
   nin, nout = {"hopper": (17, 3), "ant": (30, 8)}[env_name]
-  net = NetworkSpec.build(NetworkConfig(hidden=env.hidden), nin, nout)
+  net = NetworkSpec.build(NetworkConfig(hidden=envs.builtin_hidden(env_name)), nin, nout)
   r = Rollout(
     env,
-    EnvConfig(name=env_name, max_steps=1000, reward_variant=variant, jump_weight=jump_weight, displacement_weight=displacement_weight),
+    env_cfg,
     PhysicsConfig(),
     net,
     N,
@@ -79,7 +80,8 @@ def test_hopper_rewards(variant, jump_weight):
   r, qpos, _ = record("hopper", variant, jump_weight, displacement_weight=3.0)
   terms = hopper_terms(qpos)  # (STEPS, N, 4)
   np.testing.assert_allclose(r.arrays.term_sums.numpy(), terms.sum(0), rtol=1e-3, atol=2e-3)
-  W = reward_weights(get_env("hopper"), variant, DT, jump_weight, displacement_weight=3.0)
+  W = r.weights
+  assert r.layout.dt == pytest.approx(DT)
   if variant == "paper":  # hand-written: b1 = progress, b2 = w·jump − 0.5·progress
     np.testing.assert_allclose(W, [[1, 0, 0, 0], [-0.5, 0, 2.0, 0]])
   elif variant == "reference_code":  # b2 = w·jump − 0.5·|progress|
@@ -97,7 +99,7 @@ def test_ant_rewards(variant):
   L = r.layout
   terms = ant_terms(qpos, ctrl, L.joint_lower.astype(float), L.joint_upper.astype(float))
   np.testing.assert_allclose(r.arrays.term_sums.numpy(), terms.sum(0), rtol=1e-3, atol=1e-4)
-  W = reward_weights(get_env("ant"), variant, DT)
+  W = r.weights
   if variant == "paper":
     np.testing.assert_allclose(W, [[1, 0, 0, 0, 0], [0, 1, 0, 0, 0]])
   else:  # step/dt, + 0.01 − 0.01·mean(a²) − 0.1·(joints at limit)
@@ -109,6 +111,6 @@ def test_ant_rewards(variant):
 
 def test_unknown_variant():
   with pytest.raises(ValueError, match="'papr' for hopper; valid choices: paper, reference_code, in_place$"):
-    reward_weights(get_env("hopper"), "papr", DT)
+    envs.spec(EnvConfig(name="hopper", reward_variant="papr"))
   with pytest.raises(ValueError, match="'in_place' for ant; valid choices: paper, reference_code$"):
-    reward_weights(get_env("ant"), "in_place", DT)
+    envs.spec(EnvConfig(name="ant", reward_variant="in_place"))

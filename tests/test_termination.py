@@ -1,10 +1,14 @@
 """Termination, freezing, parking, non-finite handling and determinism of whole episodes."""
 
+import dataclasses
+
 import numpy as np
 import warp as wp
 from conftest import make_rollout, random_params
 
-from warpevo.rollout import REASONS
+from warpevo import envs
+from warpevo.config import EnvConfig
+from warpevo.rollout import REASONS, Trajectory
 
 
 def evaluate(r, params, seeds, behaviour=None, **kw):
@@ -107,3 +111,21 @@ def test_recorded_trajectory_is_the_episode():
     t = traj.world(w)
     assert len(t["obs"]) == len(t["qpos"]) == len(t["ctrl"]) == plain.lengths[w]
     assert t["qpos"][:, 1].max() < 1.0  # never the parked pose
+
+
+def test_a_fatal_contact_ends_the_episode_when_observed():
+  """A Hopper whose foot is fatal ends as fallen on the step whose observation first shows the foot down
+  (termination reads the contacts the observation does): every observation it acted on shows it up, and
+  the same episodes with the foot not fatal touch down there."""
+  robot = dataclasses.replace(envs.robot_of(EnvConfig(name="hopper")), fatal_contacts=["foot_geom"])
+  fatal = make_rollout("hopper", 4, max_steps=100, robot=robot)
+  plain = make_rollout("hopper", 4, max_steps=100)
+  params, seeds, foot = random_params(plain.net, 4), np.arange(4), 8 + 2 * 3  # the foot's observation
+  ends, long = Trajectory(), Trajectory()
+  res = evaluate(fatal, params, seeds, trajectory=ends)
+  ref = evaluate(plain, params, seeds, trajectory=long)
+  assert np.all(res.reasons == REASONS.index("fell")) and np.all(res.lengths < ref.lengths)
+  for w, length in enumerate(res.lengths):
+    assert np.all(ends.world(w)["obs"][:, foot] == 0)
+    seen = long.world(w)["obs"][:, foot]
+    assert np.all(seen[:length] == 0) and seen[length] == 1

@@ -9,7 +9,23 @@ TOP_KEYS = "auto_resume, budget_steps, checkpoint_every, device, env, es, experi
 
 # (program, arguments, the error line after "<program>: error: ")
 CASES: list[tuple[str, list[str], str]] = [
-  ("warpevo-train", ["env=walker"], "unknown env 'walker'; valid choices: ant, hopper"),
+  ("warpevo-train", ["env=walker"], "unknown env 'walker'; valid choices: ant, half_cheetah, hopper, walker2d"),
+  ("warpevo-train", ["env=walker2d", "env.reward_variant=paper"], "unknown env.reward_variant 'paper' for walker2d; valid choices: progress"),
+  ("warpevo-train", ["env.robot.root=wheel"], "unknown env.robot.root 'wheel'; valid choices: planar, free"),
+  ("warpevo-train", ["env.robot.root=free"], "env.robot.root 'free' needs the torso's first joints to be a free joint; valid choices: planar, free"),
+  ("warpevo-train", ["env.robot.feet=[toe]"], "env.robot.feet geom 'toe' is not in the model"),
+  ("warpevo-train", ["env.robot.fatal_contacts=[torso_geom]"], "unknown env.robot.fatal_contacts entry 'torso_geom'; valid choices: foot_geom"),
+  (
+    "warpevo-train",
+    ["env.robot.terms.jump.kind=leap"],
+    "unknown env.robot.terms.jump.kind 'leap'; valid choices: progress, abs_progress, jump, displacement, heading, alive, ctrl_sq, at_limit",
+  ),
+  (
+    "warpevo-train",
+    ["env.robot.mjcf=hoper.xml"],
+    "env.robot.mjcf 'hoper.xml' is not a file; valid: an absolute path, one relative to a search path's env/ folder, or ant.xml, half_cheetah.xml, hopper.xml, walker2d.xml",
+  ),
+  ("warpevo-train", ["env.robot.observation=[torso,legs]"], "unknown env.robot.observation block 'legs'; valid choices: torso, joints, feet"),
   ("warpevo-train", ["network=lstm"], "unknown network 'lstm'; valid choices: gated, standard"),
   ("warpevo-train", ["strategy=third"], "unknown strategy 'third'; valid choices: paired, per_behaviour"),
   ("warpevo-train", ["-m", "strategy=paired,third"], "unknown strategy 'third'; valid choices: paired, per_behaviour"),

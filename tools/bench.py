@@ -58,7 +58,7 @@ import numpy as np
 import warp as wp
 from scipy import stats
 
-from warpevo import resume
+from warpevo import envs, resume
 from warpevo.config import (
   NETWORK_TYPES,
   RANK_WITHIN,
@@ -73,7 +73,6 @@ from warpevo.config import (
   validate,
 )
 from warpevo.device import resolve
-from warpevo.envs import get_env
 from warpevo.envs.layout import policy_network
 from warpevo.kernels.noop import noop
 from warpevo.policies import PolicyEpisodes, best_policies
@@ -136,10 +135,11 @@ def counted_launches():
 def live_rollout(env_name: str, nworld: int, device: str, check_every: int, seed: int = 0) -> Rollout:
   """A rollout with termination off (every world stays live), reset with random policies around a fresh
   initialisation: equal physics work in every world and every step."""
-  env = dataclasses.replace(get_env(env_name), z_fall=-1e9, pitch_limit=1e9)
+  env_cfg = EnvConfig(name=env_name, max_steps=10**9)
+  env = dataclasses.replace(envs.spec(env_cfg), z_fall=-1e9, pitch_limit=1e9)
   pcfg = PhysicsConfig()
-  net = policy_network(env, pcfg, NetworkConfig(hidden=env.hidden))
-  r = Rollout(env, EnvConfig(name=env_name, max_steps=10**9), pcfg, net, nworld, device, RolloutConfig(check_every=check_every))
+  net = policy_network(env, pcfg, NetworkConfig(hidden=envs.builtin_hidden(env_name)))
+  r = Rollout(env, env_cfg, pcfg, net, nworld, device, RolloutConfig(check_every=check_every))
   rng = np.random.default_rng(seed)
   seeds = np.arange(nworld)
   r.reset(net.init(rng) + 0.02 * rng.standard_normal((nworld, net.nparam)), seeds % 2, seeds, seeds, action_noise=0.01)
@@ -211,7 +211,7 @@ def study_config(env_name: str, replications: int, pairs: int, device: str, stra
   """The study's protocol (strategy 2 unless `strategy` says otherwise, 500-step episodes) with R
   replications and `pairs` pairs."""
   cfg = Config(env=EnvConfig(name=env_name), strategy=StrategyConfig(name=strategy), replications=replications, device=device)
-  cfg.network = dataclasses.replace(cfg.network, type=network, hidden=get_env(env_name).hidden)
+  cfg.network = dataclasses.replace(cfg.network, type=network, hidden=envs.builtin_hidden(env_name))
   cfg.es = dataclasses.replace(cfg.es, pairs=pairs, **es)
   return cfg
 
@@ -370,7 +370,7 @@ def solver(run_dir: str, iterations: list[int], episodes: int, device: str, seed
   (the run's own line-search cap when None); the first pair is the baseline the others' returns are
   compared with. ``ls_limit_fraction``: the episodes in which the line search hit its cap at least once."""
   cfg, net, best = best_policies(run_dir)
-  env = get_env(cfg.env.name)
+  env = envs.spec(cfg.env)
   batch = PolicyEpisodes.build(best, episodes, seed)
   policy, behaviour, n = batch.policy, batch.behaviour, len(batch.policy)
   baseline = None

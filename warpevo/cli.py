@@ -4,6 +4,7 @@ valid choices (exit 2), and no run directory is created for it."""
 from __future__ import annotations
 
 import dataclasses
+import types
 import typing
 from importlib import resources
 from pathlib import Path
@@ -16,18 +17,36 @@ class UsageError(ValueError):
   """A bad command line; its message is the one line shown to the user."""
 
 
-def choices(group: str) -> list[str]:
-  return sorted(p.stem for p in Path(CONF_DIR, group).glob("*.yaml"))
+def choices(group: str, search: list[str] | tuple[str, ...] = ()) -> list[str]:
+  """A group's choices: warpevo/conf's and those in the ``search`` folders (``search_dirs``)."""
+  return sorted({p.stem for d in (CONF_DIR, *search) for p in Path(d, group).glob("*.yaml")})
+
+
+def search_dirs(searchpath: list[str]) -> list[str]:
+  """The folders of Hydra search path entries (``hydra.searchpath=[file://DIR]``), absolute; pkg:// entries
+  name packages, not folders, and are left out."""
+  return [str(Path(p[len("file://") :]).absolute()) for p in searchpath if p.startswith("file://")]
 
 
 def _schema_keys(cls, prefix: str = "") -> set[str]:
+  """Every key of the schema, dotted; a dict-valued key (``env.robot.terms``) as ``KEY.*``: any name under it."""
   keys = set()
   hints = typing.get_type_hints(cls)
   for f in dataclasses.fields(cls):
+    t = hints[f.name]
+    if isinstance(t, types.UnionType):  # X | None: X
+      t = next((a for a in typing.get_args(t) if dataclasses.is_dataclass(a)), t)
     keys.add(prefix + f.name)
-    if dataclasses.is_dataclass(hints[f.name]):
-      keys |= _schema_keys(hints[f.name], prefix + f.name + ".")
+    if dataclasses.is_dataclass(t):
+      keys |= _schema_keys(t, prefix + f.name + ".")
+    elif typing.get_origin(t) is dict:
+      keys.add(prefix + f.name + ".*")
   return keys
+
+
+def _known(key: str, keys: set[str]) -> bool:
+  parts = key.split(".")
+  return key in keys or any(".".join(parts[:i]) + ".*" in keys for i in range(1, len(parts)))
 
 
 def _first_line(e: BaseException) -> str:
@@ -40,6 +59,14 @@ def _first_line(e: BaseException) -> str:
       parts.append(lines[0])
     cur = cur.__cause__
   return ": ".join(parts) or "invalid override"
+
+
+def located(cfg, dirs: list[str]):
+  """cfg with its robot's MJCF, if given relative to a search folder's env/, made absolute (envs.locate)."""
+  from .envs import locate
+
+  cfg.env = locate(cfg.env, dirs)
+  return cfg
 
 
 def _check_writable(key: str, path: str) -> None:
@@ -72,6 +99,9 @@ def check_overrides(args: list[str]):
     raise UsageError(_first_line(e)) from None
   keys = _schema_keys(Config)
   cases: list[tuple[str, list[str]]] = []
+  search = [o for o in overrides if o.key_or_group == "hydra.searchpath"]  # a user's own groups (robots)
+  searched = [o.input_line or "" for o in search]
+  dirs = search_dirs(list(search[-1].value())) if search else []  # type: ignore[arg-type]
   for o in overrides:
     key = o.key_or_group
     if key in ("hydra.run.dir", "hydra.sweep.dir") and not o.is_sweep_override():
@@ -81,13 +111,13 @@ def check_overrides(args: list[str]):
     values = list(o.sweep_string_iterator()) if o.is_sweep_override() else [o.get_value_element_as_str()]
     if key in GROUPS:
       for v in values:
-        if v not in choices(key):
-          raise UsageError(f"unknown {key} {v!r}; valid choices: {', '.join(choices(key))}")
-    elif key not in keys:
+        if v not in choices(key, dirs):
+          raise UsageError(f"unknown {key} {v!r}; valid choices: {', '.join(choices(key, dirs))}")
+    elif not _known(key, keys):
       parent = key.rpartition(".")[0]
       while parent and parent not in keys:
         parent = parent.rpartition(".")[0]
-      near = sorted(k for k in keys | set(GROUPS) if k.rpartition(".")[0] == parent)
+      near = sorted(k for k in keys | set(GROUPS) if k.rpartition(".")[0] == parent and not k.endswith(".*"))
       raise UsageError(f"unknown key {key!r}; valid keys{' under ' + parent if parent else ''}: {', '.join(near)}")
     cases.append((o.input_line or f"{key}={','.join(values)}", values))
   fixed = [line for line, values in cases if len(values) == 1]
@@ -99,7 +129,7 @@ def check_overrides(args: list[str]):
       key = line.split("=", 1)[0].lstrip("+~")
       for v in values:
         try:
-          cfg = to_config(compose("config", [f for f in fixed if f != line] + [f"{key}={v}"]))
+          cfg = located(to_config(compose("config", searched + [f for f in fixed if f != line] + [f"{key}={v}"])), dirs)
           validate(cfg)
           resolve(cfg.device)
           if cfg.resume:
@@ -108,6 +138,6 @@ def check_overrides(args: list[str]):
             resume.resolve(resume.load(cfg.resume, restartable=True), [o.input_line or "" for o in overrides], cfg.resume_force)
         except Exception as e:
           raise UsageError(_first_line(e)) from None
-    cfg = to_config(compose("config", first))
+    cfg = located(to_config(compose("config", searched + first)), dirs)
   GlobalHydra.instance().clear()
   return cfg

@@ -8,24 +8,84 @@ from __future__ import annotations
 
 import dataclasses
 from dataclasses import dataclass, field
+from typing import Any
 
 from omegaconf import MISSING
 
 
 @dataclass
+class TermConfig:
+  kind: str = MISSING
+  """The term's kind, from the reward kernel's library (warpevo.envs.TERM_KINDS): progress, abs_progress,
+  jump, displacement, heading, alive, ctrl_sq or at_limit (warpevo/kernels/reward.py says what each is)."""
+  angle_deg: float = 0.0
+  """heading terms: the direction rewarded, degrees left of where the torso faces."""
+
+
+@dataclass
+class ClassesConfig:
+  rule: str = "axis"
+  """How an episode is named (warpevo.descriptors.classify): axis (forward, in place, backward or falls, by
+  the displacement along x) or heading (commanded heading, another heading, stays or falls)."""
+  commanded: list[str] = field(default_factory=lambda: ["forward", "in place"])
+  """axis rule: the class each commanded behaviour (1, 2) asks for."""
+  headings: list[float] = field(default_factory=lambda: [45.0, -45.0])
+  """heading rule: the commanded headings of behaviours 1 and 2, degrees left of +x (each named "commanded
+  heading")."""
+
+
+@dataclass
+class RobotConfig:
+  mjcf: str = MISSING
+  """The model: a file of warpevo/envs/models (hopper.xml), a path relative to the env/ folder of a Hydra
+  search path that holds the robot's YAML, or an absolute path."""
+  root: str = "planar"
+  """The root joint: planar (slide x, slide z, hinge y, its model's first three joints) or free (a free
+  joint, its first)."""
+  torso: str = "torso"
+  """The body whose pose the observation, rewards, termination and descriptors read."""
+  feet: list[str] = field(default_factory=list)
+  """Geoms whose floor contact is observed (in this order) and counts hops."""
+  fatal_contacts: list[str] = field(default_factory=list)
+  """Feet whose floor contact (the previous step's, as observed) ends the episode as a fall."""
+  z_fall: float | None = None
+  """The episode ends as a fall when the torso's z is at or below this (m); null: never."""
+  pitch_limit: float | None = None
+  """... or when |pitch| reaches this (rad); null: never."""
+  target: list[float] = field(default_factory=lambda: [1000.0, 0.0])
+  """(x, y) of the point progress is measured toward, and the observation's angle to target (m)."""
+  observation: list[str] = field(default_factory=lambda: ["torso", "joints", "feet"])
+  """The observation's blocks in order (warpevo/kernels/observation.py): torso (8 values), joints (2 per
+  actuated joint), feet (1 per foot); the two behaviour inputs always follow."""
+  terms: dict[str, TermConfig] = field(default_factory=dict)
+  """The reward terms computed every step, by name (the names the log's term_sums use)."""
+  rewards: dict[str, list[dict[str, Any]]] = field(default_factory=dict)
+  """Per reward variant (``env.reward_variant``), per behaviour (two), each term's weight: a number,
+  ``NUMBER/dt``, or an env setting ``[-]jump_weight`` / ``[-]displacement_weight``; a term not named weighs 0."""
+  classes: ClassesConfig = field(default_factory=ClassesConfig)
+  """How an episode's behaviour is named."""
+
+
+@dataclass
 class EnvConfig:
   name: str = MISSING
-  """Environment: hopper or ant."""
+  """The robot's name: hopper, ant, walker2d or half_cheetah (warpevo/conf/env/), or a robot of one's own
+  (a YAML on Hydra's search path; docs/architecture.md, "Add a robot")."""
+  robot: RobotConfig | None = None
+  """What the robot is (set by its env file); null: the package's robot of that name (logs from before
+  robots were data, configs built in code)."""
   max_steps: int = 500
   """Control steps per episode at most."""
   reward_variant: str = "paper"
-  """Reward formulas: paper (as the paper states them), reference_code (as the study's code ran) or, beyond
-  the study and for the Hopper only, in_place: the paper's, behaviour 2 also paying displacement_weight per
-  metre of the torso's distance from its start, every step."""
+  """Which of the robot's rewards (a key of ``env.robot.rewards``). Hopper and Ant: paper (as the paper states
+  them) or reference_code (as the study's code ran); the Hopper also, beyond the study, in_place: the paper's,
+  behaviour 2 also paying displacement_weight per metre of the torso's distance from its start, every step.
+  walker2d and half_cheetah: progress."""
   jump_weight: float = 2.0
-  """Hopper behaviour 2: weight of |Δh|/dt (2.0 in the paper; the code used 1.0 for strategy 1 runs)."""
+  """Hopper behaviour 2: weight of |Δh|/dt (2.0 in the paper; the code used 1.0 for strategy 1 runs); a
+  weight the robot's rewards name as ``jump_weight``."""
   displacement_weight: float = 1.0
-  """Hopper behaviour 2 under reward_variant=in_place: cost per step of each metre from the start. At 1 a
+  """Hopper behaviour 2 under reward_variant=in_place (as ``-displacement_weight``): cost per step of each metre from the start. At 1 a
   hop 1 m away (the edge of the in-place class, docs/behaviours.md) loses about half of what a good in-place
   hop earns per step (2·|Δh|/dt ≈ 2.4 at a return of 1200 over 500 steps); one that drifts 5 m loses it all."""
   reset_noise: float = 0.1
@@ -216,11 +276,9 @@ def _check(ok: bool, message: str) -> None:
 
 def validate(cfg: Config) -> None:
   """Checks of values a type cannot express; raises ValueError naming the value and the valid range."""
-  from .envs import ENVS, variant_error
+  from . import envs
 
-  _check(cfg.env.name in ENVS, f"unknown env {cfg.env.name!r}; valid choices: {', '.join(ENVS)}")
-  variant_problem = cfg.env.name in ENVS and variant_error(ENVS[cfg.env.name], cfg.env.reward_variant)
-  _check(not variant_problem, variant_problem or "")
+  spec = envs.spec(cfg.env)  # the robot: its names, kinds, variant and weights
   _check(cfg.network.type in NETWORK_TYPES, f"unknown network {cfg.network.type!r}; valid choices: {', '.join(NETWORK_TYPES)}")
   _check(cfg.network.split in GATED_SPLITS, f"unknown network.split {cfg.network.split!r}; valid choices: {', '.join(GATED_SPLITS)}")
   _check(cfg.es.rank_within in RANK_WITHIN, f"unknown es.rank_within {cfg.es.rank_within!r}; valid choices: {', '.join(RANK_WITHIN)}")
@@ -267,7 +325,7 @@ def validate(cfg: Config) -> None:
   # The physics choices and the network's shape, as the run will build them (the model loads in milliseconds).
   from .envs.layout import policy_network
 
-  policy_network(ENVS[cfg.env.name], cfg.physics, cfg.network)
+  policy_network(spec, cfg.physics, cfg.network)
 
 
 def register() -> None:
@@ -289,6 +347,13 @@ def to_config(node) -> Config:
   if not isinstance(cfg, Config):
     raise TypeError(f"expected a Config node, got {type(cfg).__name__}")
   return cfg
+
+
+def typed(cls, data: dict):
+  """A dataclass of this schema (cls) from a plain dict, checked as Hydra checks a composed config."""
+  from omegaconf import OmegaConf
+
+  return OmegaConf.to_object(OmegaConf.merge(OmegaConf.structured(cls), data))
 
 
 def from_dict(data: dict) -> Config:

@@ -21,7 +21,7 @@ episodes and the mean descriptors per command). Arrays (R replications, G kept g
 | ``generation_fitness_mean``, ``generation_length_mean`` | (G,) | the generation's mean fitness and episode length |
 | ``behaviour_episodes`` | () | episodes per command of the replay below (0: none stored) |
 | ``behaviour_majority`` | (R, 2) | per command, the class of most episodes (``mixed`` if none has more than half) |
-| ``behaviour_counts`` | (R, 2, classes) | episodes per class, in ``warpevo.descriptors.CLASSES`` order |
+| ``behaviour_counts`` | (R, 2, classes) | episodes per class, in the order of its robot's classes (``warpevo.envs.CLASS_RULES``) |
 | ``behaviour_means`` | (R, 2, measures) | descriptor means, in ``warpevo.descriptors.MEASURES`` order |
 
 The kept generations are every ``every``-th, the last ``tail`` (so returns over a window of up to ``tail``
@@ -36,7 +36,8 @@ from typing import Any
 
 import numpy as np
 
-from warpevo import descriptors
+from warpevo import descriptors, envs
+from warpevo.config import from_dict
 from warpevo.files import write_with
 from warpevo.log.arrays import encode
 from warpevo.log.reader import RunRecord
@@ -101,7 +102,7 @@ def write(path: str, recs: list[RunRecord], behaviours=None, every: int = EVERY,
   for name, (field, dtype) in _GENERATION.items():
     arrays[name] = np.array([_value(g.get(field)) for g in gens], dtype)
   if behaviours is not None:
-    classes = descriptors.CLASSES[behaviours.env]
+    classes = behaviours.classes.names
     arrays["behaviour_majority"] = np.array(behaviours.majority, str)
     arrays["behaviour_counts"] = np.array([[[c[k] for k in classes] for c in rep] for rep in behaviours.counts], np.int64)
     arrays["behaviour_means"] = np.array([[[m[k] for k in descriptors.MEASURES] for m in rep] for rep in behaviours.means], np.float64)
@@ -151,10 +152,11 @@ def read(path: str):
     recs.append(RunRecord(path=f"{path}#seed_{seed}", run=run, generations=gens, summary=summary))
   behaviours = None
   if int(a["behaviour_episodes"]) > 0:
-    env = configs[0]["env"]["name"]
-    counts = [[dict(zip(descriptors.CLASSES[env], map(int, c))) for c in rep] for rep in a["behaviour_counts"]]
+    env = from_dict(configs[0]).env
+    classes = envs.spec(env).classes
+    counts = [[dict(zip(classes.names, map(int, c))) for c in rep] for rep in a["behaviour_counts"]]
     means = [[dict(zip(descriptors.MEASURES, map(float, m))) for m in rep] for rep in a["behaviour_means"]]
-    behaviours = Behaviours(env, a["behaviour_majority"].tolist(), counts, means, int(a["behaviour_episodes"]))
+    behaviours = Behaviours(env.name, classes, a["behaviour_majority"].tolist(), counts, means, int(a["behaviour_episodes"]))
   return recs, behaviours
 
 

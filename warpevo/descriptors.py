@@ -12,20 +12,21 @@ values, one array per name (nworld,):
 - ``tilt_mean`` (degrees): mean |pitch| (the Hopper) or |roll| (the Ant).
 - ``length`` (control steps) and ``reason`` (``warpevo.rollout.REASONS``) of the episode.
 
-``classify`` names what each episode did by rules fixed before any result was read (docs/behaviours.md
-argues each threshold from the robots' size and the episode's length):
+``classify`` names what each episode did by the rule its robot names (``env.robot.classes``), fixed before
+any result was read (docs/behaviours.md argues each threshold from the robots' size and the episode's length):
 
-- Hopper: ``falls`` if the episode ended by a fall; else ``in place`` if |dx| < PLACE_RADIUS, else
-  ``forward`` or ``backward`` by the sign of dx.
-- Ant: ``falls`` if it ended by a fall; else ``stays`` if distance < PLACE_RADIUS; else ``commanded
-  heading`` if the heading is within HEADING_TOLERANCE of the commanded one (+45° for behaviour 1, −45° for
-  behaviour 2), else ``another heading``.
+- axis (the Hopper, Walker2d, HalfCheetah): ``falls`` if the episode ended by a fall; else ``in place`` if
+  |dx| < PLACE_RADIUS, else ``forward`` or ``backward`` by the sign of dx.
+- heading (the Ant): ``falls`` if it ended by a fall; else ``stays`` if distance < PLACE_RADIUS; else
+  ``commanded heading`` if the heading is within HEADING_TOLERANCE of the commanded one (the robot's
+  ``headings``: +45° for behaviour 1, −45° for behaviour 2), else ``another heading``.
 """
 
 from __future__ import annotations
 
 import numpy as np
 
+from .envs import Classes
 from .kernels import descriptors as k
 from .rollout import REASONS
 
@@ -36,15 +37,6 @@ PLACE_RADIUS = 1.0
 """m: net displacement under which a robot counts as staying where it started (docs/behaviours.md)."""
 HEADING_TOLERANCE = 22.5
 """Degrees either side of the commanded heading: half the 45° between a commanded heading and the x axis."""
-CLASSES = {
-  "hopper": ("forward", "in place", "backward", "falls"),
-  "ant": ("commanded heading", "another heading", "stays", "falls"),
-}
-"""Each robot's behaviour classes, in the order tables list them."""
-COMMANDED = {"hopper": ("forward", "in place"), "ant": ("commanded heading", "commanded heading")}
-"""The class each commanded behaviour (1, 2) names: what the reward asks for."""
-ANT_HEADINGS = (45.0, -45.0)
-"""The Ant's commanded headings in degrees, behaviours 1 and 2 (45° left and right of +x)."""
 
 
 def describe(raw: np.ndarray, lengths: np.ndarray, reasons: np.ndarray) -> dict[str, np.ndarray]:
@@ -68,30 +60,28 @@ def describe(raw: np.ndarray, lengths: np.ndarray, reasons: np.ndarray) -> dict[
   }
 
 
-def classify(env: str, behaviour: np.ndarray, d: dict[str, np.ndarray]) -> np.ndarray:
-  """(n,) class names (CLASSES[env]) of episodes described by d (``describe``), commanded ``behaviour``
+def classify(classes: Classes, behaviour: np.ndarray, d: dict[str, np.ndarray]) -> np.ndarray:
+  """(n,) class names (classes.names) of episodes described by d (``describe``), commanded ``behaviour``
   (n,) 0 or 1."""
-  if env not in CLASSES:
-    raise ValueError(f"no behaviour classes for env {env!r}; valid choices: {', '.join(CLASSES)}")
   fell = d["reason"] == REASONS.index("fell")
-  if env == "hopper":
+  if classes.rule == "axis":
     moved = np.where(d["dx"] > 0, "forward", "backward")
     named = np.where(np.abs(d["dx"]) < PLACE_RADIUS, "in place", moved)
   else:
-    commanded = np.asarray(ANT_HEADINGS)[np.asarray(behaviour)]
+    commanded = np.asarray(classes.headings)[np.asarray(behaviour)]
     off = np.abs((d["heading"] - commanded + 180.0) % 360.0 - 180.0)
     walked = np.where(off <= HEADING_TOLERANCE, "commanded heading", "another heading")
     named = np.where(d["distance"] < PLACE_RADIUS, "stays", walked)
   return np.where(fell, "falls", named).astype(object)
 
 
-def summary(env: str, behaviour: np.ndarray, d: dict[str, np.ndarray]) -> list[dict]:
+def summary(classes: Classes, behaviour: np.ndarray, d: dict[str, np.ndarray]) -> list[dict]:
   """Per commanded behaviour (a list of two): each descriptor's mean (length and reason left out) and the
   episodes of each class; what the log keeps of a batch of episodes."""
-  classes = classify(env, behaviour, d)
+  named = classify(classes, behaviour, d)
   out = []
   for b in range(2):
     m = np.asarray(behaviour) == b
     means = {name: float(np.mean(d[name][m])) if m.any() else None for name in MEASURES}
-    out.append({"means": means, "classes": {c: int(np.sum(classes[m] == c)) for c in CLASSES[env]}})
+    out.append({"means": means, "classes": {c: int(np.sum(named[m] == c)) for c in classes.names}})
   return out

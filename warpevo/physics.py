@@ -32,7 +32,7 @@ def _choice(table: dict, value: str, what: str):
 
 def load_model(env: EnvSpec, cfg: PhysicsConfig) -> mujoco.MjModel:
   """The environment's MJCF with the configured integrator, solver and timestep applied."""
-  mjm = mujoco.MjModel.from_xml_string(env.model_xml())
+  mjm = mujoco.MjModel.from_xml_path(str(env.mjcf))  # a path: the MJCF's own includes and meshes resolve
   mjm.opt.timestep = cfg.timestep
   mjm.opt.integrator = _choice(INTEGRATORS, cfg.integrator, "physics.integrator")
   mjm.opt.solver = _choice(SOLVERS, cfg.solver, "physics.solver")

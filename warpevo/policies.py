@@ -12,9 +12,8 @@ import dataclasses
 
 import numpy as np
 
-from . import resume
+from . import envs, resume
 from .config import Config, from_dict
-from .envs import get_env
 from .envs.layout import policy_network
 from .log.arrays import decode
 from .log.reader import RunRecord
@@ -48,7 +47,7 @@ def best_policies(run_dir: str) -> tuple[Config, NetworkSpec, list[Params]]:
   else:
     records = resume.load(run_dir)
   cfg = from_dict(next(iter(records.values())).config)
-  net = policy_network(get_env(cfg.env.name), cfg.physics, cfg.network)
+  net = policy_network(envs.spec(cfg.env), cfg.physics, cfg.network)
   best = [policy[:3] for _, rec in sorted(records.items()) if (policy := best_policy(rec)) is not None]
   if not best:
     raise ValueError(f"{run_dir}: no replication has a post-evaluated policy yet")
@@ -79,7 +78,7 @@ class PolicyEpisodes:
 
 def evaluate(cfg: Config, best: list[Params], episodes: int, device: str, seed: int = 0) -> tuple[PolicyEpisodes, RolloutResult]:
   """The batch of ``best``'s episodes (``PolicyEpisodes``) run once under ``cfg``'s env and physics."""
-  env = get_env(cfg.env.name)
+  env = envs.spec(cfg.env)
   net = policy_network(env, cfg.physics, cfg.network)
   batch = PolicyEpisodes.build(best, episodes, seed)
   r = Rollout(env, cfg.env, cfg.physics, net, len(batch.policy), device, cfg.rollout, ngroup=batch.npolicy)

@@ -16,8 +16,9 @@ import math
 
 import numpy as np
 
+from . import envs
 from .config import from_dict
-from .envs import BEHAVIOUR_VALUE, BEHAVIOURS, get_env
+from .envs import BEHAVIOUR_VALUE, BEHAVIOURS
 from .envs.layout import policy_network
 from .log.reader import read
 from .network import NetworkSpec
@@ -66,7 +67,7 @@ class Policy:
     if best is None:
       raise ValueError(f"{str(path)!r} holds no post-evaluated policy yet")
     cfg = from_dict(rec.run["config"])
-    net = policy_network(get_env(cfg.env.name), cfg.physics, cfg.network)  # as training built it
+    net = policy_network(envs.spec(cfg.env), cfg.physics, cfg.network)  # as training built it
     if (net.nin, net.nparam) != (rec.run["nobs"], rec.run["nparam"]):
       raise ValueError(f"{str(path)!r} logs a {rec.run['nobs']}-input, {rec.run['nparam']}-parameter network; its config builds {net.nin}, {net.nparam}")
     theta, mean, std, fitness = best

@@ -29,7 +29,7 @@ from warpevo.kernels.termination import REASONS
 from . import physics
 from .config import EnvConfig, PhysicsConfig, RolloutConfig
 from .device import resolve as _resolve  # noqa: F401  (importing it configures Warp's logging)
-from .envs import BEHAVIOUR_VALUE, EnvSpec, reward_weights
+from .envs import BEHAVIOUR_VALUE, EnvSpec
 from .envs.layout import EnvLayout
 from .network import NetworkSpec
 
@@ -148,7 +148,10 @@ class DeviceArrays:
 class ModelArrays:
   """What the kernels read of the robot and its reward, constant for the rollout's life."""
 
-  weights: wp.array  # (nterms,) reward term weights
+  weights: wp.array  # (BEHAVIOURS, nterms) reward term weights
+  term_kind: wp.array  # (nterms,) index into envs.TERM_KINDS
+  term_angle: wp.array  # (nterms,) heading terms' directions (rad)
+  foot_fatal: wp.array  # (nfeet,) 1 where a foot's floor contact is a fall
   qpos0: wp.array  # (nq,) the model's reference pose
   park_qpos: wp.array  # (nq,) where a finished world waits
   joint_qposadr: wp.array  # (nact,)
@@ -158,10 +161,13 @@ class ModelArrays:
   geom_foot: wp.array  # (ngeom,) which foot a geom belongs to, −1 for none
 
   @staticmethod
-  def of(layout: EnvLayout, mjm, weights: np.ndarray) -> ModelArrays:
+  def of(env: EnvSpec, layout: EnvLayout, mjm, weights: np.ndarray) -> ModelArrays:
     f32, i32 = wp.float32, wp.int32
     return ModelArrays(
       wp.array(weights.astype(np.float32), dtype=f32),
+      wp.array(np.array(env.term_kinds, np.int32), dtype=i32),
+      wp.array(np.array(env.term_angles, np.float32), dtype=f32),
+      wp.array(layout.foot_fatal, dtype=i32),
       wp.array(mjm.qpos0.astype(np.float32), dtype=f32),
       wp.array(layout.park_qpos, dtype=f32),
       wp.array(layout.joint_qposadr, dtype=i32),
@@ -198,7 +204,7 @@ class Rollout:
     self.layout = EnvLayout.read(env, self.mjm, physics_cfg.substeps)
     if net.nin != self.layout.nobs or net.nout != self.layout.nact:
       raise ValueError(f"network {net.nin}→{net.nout} does not fit {env.name} ({self.layout.nobs} obs, {self.layout.nact} actions)")
-    self.weights = reward_weights(env, env_cfg.reward_variant, self.layout.dt, env_cfg.jump_weight, env_cfg.displacement_weight)
+    self.weights = env.weights(self.layout.dt)
     ncon, njmax = physics.contact_capacity(self.mjm)
     self.nconmax = ncon if nconmax is None else nconmax
     L, n = self.layout, nworld
@@ -213,7 +219,7 @@ class Rollout:
       self.arrays = DeviceArrays.zeros(sizes)
       self.arrays.norm_std.fill_(1.0)
       self.arrays.ngated.assign(ngated.astype(np.int32))
-      self.consts = ModelArrays.of(L, self.mjm, self.weights)
+      self.consts = ModelArrays.of(env, L, self.mjm, self.weights)
     # The kernels' constant vector arguments, built once rather than at every launch.
     self.root_offset = wp.vec3(*L.root_offset)
     self.target = wp.vec2(*env.target)
@@ -301,6 +307,7 @@ class Rollout:
         self.consts.joint_lower,
         self.consts.joint_upper,
         BEHAVIOUR_VALUE,
+        *L.obs_bases,
         self.d.qpos,
         self.d.qvel,
         self.arrays.feet,
@@ -349,7 +356,6 @@ class Rollout:
       reward.reward,
       self.nworld,
       [
-        env.reward_kind,
         env.root_kind,
         self.root_offset,
         L.z_initial,
@@ -358,6 +364,8 @@ class Rollout:
         self.consts.joint_qposadr,
         self.consts.joint_lower,
         self.consts.joint_upper,
+        self.consts.term_kind,
+        self.consts.term_angle,
         self.consts.weights,
         self.d.qpos,
         self.d.ctrl,
@@ -383,13 +391,15 @@ class Rollout:
       [
         env.root_kind,
         self.root_offset,
-        env.z_fall,
+        max(env.z_fall, -1.0e30),
         min(env.pitch_limit, 1.0e30),
         self.env_cfg.max_steps,
         OVERFLOW_MASK,
         self.consts.park_qpos,
+        self.consts.foot_fatal,
         self.d.overflow,
         self.arrays.returns,
+        self.arrays.feet,
         self.d.qpos,
         self.d.qvel,
         self.d.ctrl,

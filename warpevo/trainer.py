@@ -26,9 +26,9 @@ import time
 
 import numpy as np
 
-from . import descriptors
+from . import descriptors, envs
 from .config import Config
-from .envs import BEHAVIOURS, get_env
+from .envs import BEHAVIOURS
 from .envs.layout import policy_network
 from .es import shaping
 from .replication import SEED_MAX, Pending, Replication
@@ -79,7 +79,7 @@ class Trainer:
 
   def __init__(self, cfg: Config, device: str, seeds: list[int] | None = None, joined: list[tuple[Config, list[int] | None]] | None = None):
     self.cfg = cfg
-    self.env = get_env(cfg.env.name)
+    self.env = envs.spec(cfg.env)
     self.net = policy_network(self.env, cfg.physics, cfg.network)
     self.members: list[list[Replication]] = []  # the replications of cfg, then of each joined run
     self.reps: list[Replication] = []
@@ -182,7 +182,7 @@ class Trainer:
     post_fitness, post_behaviours = None, None
     if b.post is not None:
       described = descriptors.describe(res.descriptors[mid:hi], res.lengths[mid:hi], res.reasons[mid:hi])
-      post_behaviours = descriptors.summary(self.env.name, rep.strategy.post_behaviours(), described)
+      post_behaviours = descriptors.summary(self.env.classes, rep.strategy.post_behaviours(), described)
       post_fitness = float(returns[mid:hi].mean())
       rep.state.best_post.offer(post_fitness, b.post.theta, b.norm_mean, b.norm_std, b.post.generation)
       rep.state.pending = None
@@ -335,7 +335,7 @@ class Trainer:
     res = self._evaluate(x, traj)
     out: dict[int, list[dict]] = {}
     described = descriptors.describe(res.descriptors, res.lengths, res.reasons)
-    classes = descriptors.classify(self.env.name, x["behaviour"], described)
+    classes = descriptors.classify(self.env.classes, x["behaviour"], described)
     for (k, b), w in worlds.items():
       ep = {"behaviour": b, "return": float(res.returns[w]), "length": int(res.lengths[w]), "class": str(classes[w])}
       ep["descriptors"] = {name: float(described[name][w]) for name in descriptors.MEASURES}

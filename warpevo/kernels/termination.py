@@ -1,6 +1,7 @@
 """Termination: ends a world's episode and parks its robot so it costs no contacts while frozen.
 
-Reasons (``reason_out``): RUNNING 0, FELL 1 (torso z ≤ z_fall or |pitch| ≥ pitch_limit), TIMEOUT 2 (the step
+Reasons (``reason_out``): RUNNING 0, FELL 1 (torso z ≤ z_fall, |pitch| ≥ pitch_limit, or a floor contact of
+a foot the robot names fatal, as the previous step observed it), TIMEOUT 2 (the step
 limit), NONFINITE 3 (non-finite qpos, qvel, ctrl or return), OVERFLOW 4 (an MJWarp capacity overflow in the world).
 The world's MJWarp overflow bits as its episode ends are kept in ``episode_overflow_out`` (they are sticky from the
 reset on, so they tell what happened during the live steps: e.g. a line search that hit ``ls_iterations``).
@@ -30,10 +31,12 @@ def terminate(
   max_steps: int,
   overflow_mask: int,
   park_qpos: wp.array(dtype=float),
+  foot_fatal: wp.array(dtype=int),
   # Data in:
   overflow_in: wp.array(dtype=int),
   # In:
   return_in: wp.array(dtype=float),
+  feet_contact_in: wp.array2d(dtype=float),
   # Data out:
   qpos_out: wp.array2d(dtype=float),
   qvel_out: wp.array2d(dtype=float),
@@ -44,7 +47,8 @@ def terminate(
   done_out: wp.array(dtype=int),
   episode_overflow_out: wp.array(dtype=int),
 ):
-  """length_out (nworld,) counts live control steps."""
+  """foot_fatal (nfeet,): 1 where a foot's floor contact is a fall; length_out (nworld,) counts live control
+  steps."""
   w = wp.tid()
   if done_out[w] != 0:
     return
@@ -65,7 +69,10 @@ def terminate(
   else:
     z = torso_pos(root_kind, root_offset, qpos_out, w)[2]
     pitch = torso_rpy(root_kind, qpos_out, w)[1]
-    if z <= z_fall or wp.abs(pitch) >= pitch_limit:
+    fatal = z <= z_fall or wp.abs(pitch) >= pitch_limit
+    for f in range(foot_fatal.shape[0]):
+      fatal = fatal or (foot_fatal[f] != 0 and feet_contact_in[w, f] != 0.0)
+    if fatal:
       reason = FELL
     elif length >= max_steps:
       reason = TIMEOUT

@@ -9,8 +9,8 @@ import warp as wp
 
 from .. import envs
 
-ROOT_PLANAR = wp.constant(envs.ROOT_PLANAR)
-ROOT_FREE = wp.constant(envs.ROOT_FREE)
+ROOT_PLANAR = wp.constant(envs.ROOTS.index("planar"))
+ROOT_FREE = wp.constant(envs.ROOTS.index("free"))
 
 
 @wp.func

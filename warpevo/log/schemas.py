@@ -8,7 +8,7 @@ from __future__ import annotations
 
 import json
 
-SCHEMA_VERSION = 4
+SCHEMA_VERSION = 5
 
 _ARRAY = {
   "type": "object",
@@ -27,7 +27,10 @@ CHANNELS: dict[str, dict] = {
     "required": ["config", "versions", "seed", "nparam", "nobs"],
     "description": "Once at start: the fully resolved config, versions and this replication's identity.",
     "properties": {
-      "config": {"type": "object", "description": "the resolved config (warpevo/conf/ + overrides)"},
+      "config": {
+        "type": "object",
+        "description": "the resolved config (warpevo/conf/ + overrides); from v5 with its robot whole (env.robot), before it the robot is the package's of env.name",
+      },
       "versions": {"type": "object", "description": "warpevo, warp, mujoco, mujoco_warp, numpy, python, device name"},
       "replication": {"type": "integer", "description": "index of this replication in its batch"},
       "seed": {"type": "integer"},
@@ -114,7 +117,7 @@ CHANNELS: dict[str, dict] = {
       "behaviour": {"type": "integer", "description": "commanded behaviour, 1 or 2"},
       "return": _NUMBER,
       "length": {"type": "integer"},
-      "class": {"type": "string", "description": "behaviour class (warpevo.descriptors.CLASSES); v2"},
+      "class": {"type": "string", "description": "behaviour class (its robot's rule: warpevo.envs.CLASS_RULES); v2"},
       "descriptors": {"type": "object", "description": "the episode's behaviour descriptors (warpevo.descriptors.NAMES); v2"},
       "dt": {"type": "number", "description": "seconds per control step"},
       "torso": _ARRAY | {"description": "(length, 6): x, y, z (m), roll, pitch, yaw (rad)"},

@@ -4,7 +4,7 @@ Every replication's best post-evaluation policy is replayed for ``episodes`` epi
 behaviour (one batch per condition, initial conditions from a fixed seed: ``warpevo.policies``), each
 episode described and classified (``warpevo.descriptors``). A replication *performs* a commanded behaviour
 *as named* when more than half of its episodes under that command fall in the class the command names
-(the Hopper: forward, in place; the Ant: the commanded heading). The report gains, per condition and
+(its robot's ``env.robot.classes``: the Hopper's forward, in place; the Ant's commanded heading). The report gains, per condition and
 command, how many replications' policies fall mostly in each class, Fisher's exact p between the conditions
 of one robot on the count performing as named, a scatter of each policy's mean displacement against its
 mean height per command (``behaviours.png``), and the filmstrips of each condition's typical replication
@@ -19,7 +19,7 @@ from pathlib import Path
 
 import numpy as np
 
-from warpevo import descriptors
+from warpevo import descriptors, envs
 from warpevo.config import from_dict
 from warpevo.log.reader import RunRecord
 from warpevo.policies import best_policy, evaluate
@@ -31,6 +31,7 @@ class Behaviours:
   """One condition's policies replayed: per replication (the condition's order) and command (0, 1)."""
 
   env: str
+  classes: envs.Classes  # how its robot's episodes are named
   majority: list[list[str]]  # [replication][command]: the class of most of its episodes ("mixed" if none has > half)
   counts: list[list[dict[str, int]]]  # [replication][command]: episodes per class
   means: list[list[dict[str, float]]]  # [replication][command]: descriptor means
@@ -41,13 +42,13 @@ class Behaviours:
     return self.majority[i], self.counts[i], self.means[i], self.episodes
 
   @staticmethod
-  def joined(env: str, rows: list[tuple]) -> Behaviours:
+  def joined(env: str, classes: envs.Classes, rows: list[tuple]) -> Behaviours:
     """The replications' ``row``s as one condition's."""
-    return Behaviours(env, [r[0] for r in rows], [r[1] for r in rows], [r[2] for r in rows], rows[0][3])
+    return Behaviours(env, classes, [r[0] for r in rows], [r[1] for r in rows], [r[2] for r in rows], rows[0][3])
 
   def performing(self, command: int) -> int:
     """Replications whose policy performs `command` as named."""
-    return sum(m[command] == descriptors.COMMANDED[self.env][command] for m in self.majority)
+    return sum(m[command] == self.classes.commanded[command] for m in self.majority)
 
 
 def of_condition(recs: list[RunRecord], stored: dict[str, tuple], episodes: int, device: str) -> Behaviours:
@@ -56,7 +57,8 @@ def of_condition(recs: list[RunRecord], stored: dict[str, tuple], episodes: int,
   replayed."""
   rows = [row for r in recs if (row := stored.get(r.path)) is not None and row[3] == episodes]
   if len(rows) == len(recs):
-    return Behaviours.joined(recs[0].config["env"]["name"], rows)
+    env = from_dict(recs[0].config).env
+    return Behaviours.joined(env.name, envs.spec(env).classes, rows)
   return replay_condition(recs, episodes, device)
 
 
@@ -71,13 +73,14 @@ def replay_condition(recs: list[RunRecord], episodes: int, device: str, seed: in
     best.append(policy[:3])
   batch, res = evaluate(cfg, best, episodes, device, seed)
   d = descriptors.describe(res.descriptors, res.lengths, res.reasons)
-  classes = descriptors.classify(cfg.env.name, batch.behaviour, d)
-  out = Behaviours(cfg.env.name, [], [], [], episodes)
+  spec = envs.spec(cfg.env)
+  classes = descriptors.classify(spec.classes, batch.behaviour, d)
+  out = Behaviours(cfg.env.name, spec.classes, [], [], [], episodes)
   for p in range(len(recs)):
     majority, counts, means = [], [], []
     for b in range(2):
       m = (batch.policy == p) & (batch.behaviour == b)
-      c = {name: int(np.sum(classes[m] == name)) for name in descriptors.CLASSES[cfg.env.name]}
+      c = {name: int(np.sum(classes[m] == name)) for name in spec.classes.names}
       top = max(c, key=lambda k: c[k])
       majority.append(top if 2 * c[top] > m.sum() else "mixed")
       counts.append(c)
@@ -101,8 +104,8 @@ def tables(results: dict[tuple, Behaviours], label, pairs: list[tuple]) -> list[
   lines += ["|---|---|---|---|---|---|---|---|"]
   for key, r in results.items():
     for b in range(2):
-      named = descriptors.COMMANDED[r.env][b]
-      by = {c: sum(m[b] == c for m in r.majority) for c in (*descriptors.CLASSES[r.env], "mixed")}
+      named = r.classes.commanded[b]
+      by = {c: sum(m[b] == c for m in r.majority) for c in (*r.classes.names, "mixed")}
       dx, dy = (np.mean([m[b][k] for m in r.means]) for k in ("dx", "dy"))
       height, hops = (np.mean([m[b][k] for m in r.means]) for k in ("height_mean", "hops"))
       lines.append(
@@ -120,25 +123,25 @@ def tables(results: dict[tuple, Behaviours], label, pairs: list[tuple]) -> list[
 
 
 def scatter(results: dict[tuple, Behaviours], label, out: Path) -> str:
-  """behaviours.png: per robot and command, each policy's mean displacement (Hopper: dx; Ant: distance)
+  """behaviours.png: per robot and command, each policy's mean displacement (axis rule: dx; heading: distance)
   against its mean height above the start, one colour per condition."""
   import matplotlib
 
   matplotlib.use("Agg")
   import matplotlib.pyplot as plt
 
-  envs = sorted({r.env for r in results.values()})
-  fig, axes = plt.subplots(len(envs), 2, figsize=(10, 4 * len(envs)), squeeze=False)
-  for row, env in zip(axes, envs):
+  robots = {r.env: r.classes for r in results.values()}
+  fig, axes = plt.subplots(len(robots), 2, figsize=(10, 4 * len(robots)), squeeze=False)
+  for row, (env, classes) in zip(axes, sorted(robots.items())):
     for b, ax in enumerate(row):
-      x_name = "dx" if env == "hopper" else "distance"
+      x_name = "dx" if classes.rule == "axis" else "distance"
       for key, r in results.items():
         if r.env == env:
           ax.scatter([m[b][x_name] for m in r.means], [m[b]["height_mean"] for m in r.means], label=label(key), s=18, alpha=0.8)
       ax.axvline(descriptors.PLACE_RADIUS, color="grey", lw=0.8, ls=":")
-      if env == "hopper":
+      if classes.rule == "axis":
         ax.axvline(-descriptors.PLACE_RADIUS, color="grey", lw=0.8, ls=":")
-      ax.set_title(f"{env}: command {b + 1} ({descriptors.COMMANDED[env][b]})")
+      ax.set_title(f"{env}: command {b + 1} ({classes.commanded[b]})")
       ax.set_xlabel(f"mean {x_name} (m)")
       ax.set_ylabel("mean height above the start (m)")
       ax.legend(fontsize=7)

@@ -74,9 +74,9 @@ def heatmap(usage: dict, path: Path) -> None:
 def replay(run: str | RunRecord, out: str | None, device: str, episodes: int, draw: bool) -> dict:
   """Replays `run` (a log's path, or a record: a dataset's) for `episodes` episodes per behaviour on `device`;
   the result printed by main and written to ``replay.json`` in `out`, with the figures if `draw`."""
-  from warpevo import analysis, descriptors
+  from warpevo import analysis, descriptors, envs
   from warpevo.config import from_dict
-  from warpevo.envs import BEHAVIOURS, get_env
+  from warpevo.envs import BEHAVIOURS
   from warpevo.envs.layout import policy_network
   from warpevo.replication import post_seeds
   from warpevo.rollout import Rollout, Trajectory
@@ -90,7 +90,7 @@ def replay(run: str | RunRecord, out: str | None, device: str, episodes: int, dr
     raise ValueError(f"{path!r} holds no post-evaluated policy yet")
   theta, mean, std, logged = policy
   cfg = from_dict(rec.config)
-  env = get_env(cfg.env.name)
+  env = envs.spec(cfg.env)
   net = policy_network(env, cfg.physics, cfg.network)
   post = cfg.strategy.post_episodes
   extra = max(episodes - post, 0) * BEHAVIOURS
@@ -116,7 +116,7 @@ def replay(run: str | RunRecord, out: str | None, device: str, episodes: int, dr
   described = descriptors.describe(res.descriptors, res.lengths, res.reasons)
   result = {
     "run": path,
-    "behaviours": descriptors.summary(env.name, behaviour, described),
+    "behaviours": descriptors.summary(env.classes, behaviour, described),
     "post_evaluation_returns": res.returns[:post].tolist(),
     "post_evaluation_fitness": float(res.returns[:post].mean()),
     "logged_best_post_fitness": logged,

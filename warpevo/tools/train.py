@@ -23,7 +23,7 @@ from hydra.types import RunMode
 from omegaconf import DictConfig
 
 from .. import checkpoint, files, rundir
-from ..cli import CONF_DIR, check_overrides
+from ..cli import CONF_DIR, check_overrides, located, search_dirs
 from ..config import Config, done_fraction, register, to_config, to_dict, validate
 from ..log.arrays import encode
 from ..log.writer import RunLog, continue_log
@@ -161,7 +161,8 @@ def run(cfg: Config, out_dir: str, records: dict | None = None, job: int = 0, lo
 
 def train(config: Config | Sequence[str] = (), out_dir: str | None = None) -> list[dict]:
   """Trains one run from Python as ``warpevo-train`` does (``warpevo.train``): ``config`` a Config or the
-  command's overrides (``["env=ant", "seed=3", "replications=4"]``; no sweep, no ``hydra.*``), into
+  command's overrides (``["env=ant", "seed=3", "replications=4"]``; no sweep, no ``hydra.*`` but
+  ``hydra.searchpath`` for robots of one's own), into
   ``out_dir`` (by default a new ``runs/<date>/<time>``); returns each replication's summary (as summary.json
   holds them). Bad values and a directory that holds another run are refused before anything is written,
   with the command's one-line message (ValueError); ``resume=`` stays the command's."""
@@ -169,7 +170,8 @@ def train(config: Config | Sequence[str] = (), out_dir: str | None = None) -> li
     cfg = config
   else:
     args = list(config)
-    if bad := next((a for a in args if a in ("-m", "--multirun") or a.startswith(("hydra.", "resume="))), None):
+    own = ("-m", "--multirun")
+    if bad := next((a for a in args if a in own or (a.startswith(("hydra.", "resume=")) and not a.startswith("hydra.searchpath="))), None):
       raise ValueError(f"warpevo.train runs one new run: {bad!r} is warpevo-train's (sweeps, hydra.*, resume=); give the directory as out_dir")
     cfg = check_overrides(args)
   out_dir = out_dir or time.strftime("runs/%Y-%m-%d/%H-%M-%S")
@@ -455,7 +457,7 @@ _app = hydra.main(config_path=CONF_DIR, config_name="config", version_base="1.3"
 
 
 def _job(dcfg: DictConfig, hc) -> None:
-  cfg = to_config(dcfg)
+  cfg = located(to_config(dcfg), search_dirs(list(hc.searchpath)))
   if STOP.signum is not None:  # a sweep's later jobs, after a signal stopped an earlier one
     STOPPED.append(f"job {hc.job.num} ({' '.join(hc.overrides.task)}) not started: {STOP.name} received")
     print(f"warpevo-train: {STOPPED[-1]}", file=sys.stderr, flush=True)

@@ -1,0 +1,23 @@
+# @package _global_
+# HalfCheetah, beyond the study: run forward (behaviour 1) vs backward (behaviour 2), commanded by the same two
+# inputs; 28 inputs, 6 outputs; the Hopper's 50 hidden units and 50M steps. It falls when it flips
+# (|pitch| ≥ 1) or a thigh or shin touches the floor, as pybullet's HalfCheetah. docs/protocol.md, "More robots".
+env:
+  name: half_cheetah
+  reward_variant: progress
+  robot:
+    mjcf: half_cheetah.xml
+    root: planar
+    torso: torso
+    feet: [ffoot_geom, fshin_geom, fthigh_geom, bfoot_geom, bshin_geom, bthigh_geom]
+    fatal_contacts: [fshin_geom, fthigh_geom, bshin_geom, bthigh_geom]
+    pitch_limit: 1.0
+    terms:
+      progress: {kind: progress}
+    rewards:
+      progress:
+        - {progress: 1}
+        - {progress: -1}
+    classes:
+      rule: axis
+      commanded: [forward, backward]
