@@ -78,8 +78,8 @@ def test_streams_on_cuda():
   for rep in r.reps:
     assert rep.state.generation == 3 and rep.state.steps > 0 and np.isfinite(rep.state.best_post.fitness)
   roll = r.trainers[1].rollout
-  np.testing.assert_array_equal(roll.results().lengths, roll.lengths.numpy())
-  np.testing.assert_array_equal(roll.results().returns, roll.returns.numpy().astype(np.float64))
+  np.testing.assert_array_equal(roll.results().lengths, roll.arrays.lengths.numpy())
+  np.testing.assert_array_equal(roll.results().returns, roll.arrays.returns.numpy().astype(np.float64))
 
 
 def test_narrow_slot_on_cuda():
