@@ -469,6 +469,7 @@ def test_report_curves_stop_where_every_replication_has_data():
 def test_replay_reproduces_logged_post_evaluation(runs, tmp_path):
   res = replay.replay(str(runs / "paired" / "seed_1.mcap"), str(tmp_path), "cpu", episodes=4, draw=True)
   assert res["post_evaluation_fitness"] == pytest.approx(res["logged_best_post_fitness"], abs=1e-9)
+  assert [sum(s["classes"].values()) for s in res["behaviours"]] == [4, 4]  # the post-evaluation's 2 each, and 2 more
   for f in ("behaviour_1.gif", "behaviour_1.png", "behaviour_2.png", "modularity.png"):
     assert (tmp_path / f).stat().st_size > 1000
   assert json.loads((tmp_path / "replay.json").read_text())["differentiation"] == res["differentiation"]

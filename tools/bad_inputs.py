@@ -25,7 +25,11 @@ CASES: list[tuple[str, list[str], str]] = [
     ["env.robot.mjcf=hoper.xml"],
     "env.robot.mjcf 'hoper.xml' is not a file; valid: an absolute path, one relative to a search path's env/ folder, or ant.xml, half_cheetah.xml, hopper.xml, walker2d.xml",
   ),
-  ("warpevo-train", ["env.robot.rewards.paper.0.progress=fast"], "bad reward weight 'fast' at env.robot.rewards.paper[0].progress; valid: a number, NUMBER/dt or [-]jump_weight|displacement_weight"),
+  (
+    "warpevo-train",
+    ["env.robot.rewards.paper.0.progress=fast"],
+    "bad reward weight 'fast' at env.robot.rewards.paper[0].progress; valid: a number, NUMBER/dt or [-]jump_weight|displacement_weight",
+  ),
   ("warpevo-train", ["env.robot.observation=[torso,legs]"], "unknown env.robot.observation block 'legs'; valid choices: torso, joints, feet"),
   ("warpevo-train", ["network=lstm"], "unknown network 'lstm'; valid choices: gated, standard"),
   ("warpevo-train", ["strategy=third"], "unknown strategy 'third'; valid choices: paired, per_behaviour"),

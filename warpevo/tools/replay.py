@@ -93,7 +93,7 @@ def replay(run: str | RunRecord, out: str | None, device: str, episodes: int, dr
   env = envs.spec(cfg.env)
   net = policy_network(env, cfg.physics, cfg.network)
   post = cfg.strategy.post_episodes
-  extra = max(episodes - post, 0) * BEHAVIOURS
+  extra = max(episodes - post // BEHAVIOURS, 0) * BEHAVIOURS  # the post-evaluation alternates the behaviours
   n = post + extra
   r = Rollout(env, cfg.env, cfg.physics, net, n, device, cfg.rollout)
   reset_seed, noise_seed = post_seeds(rec.run["seed"], post)
