@@ -13,7 +13,6 @@ import dataclasses
 import inspect
 import json
 import sys
-import types
 import typing
 from pathlib import Path
 
@@ -65,14 +64,12 @@ def config_md() -> str:
     lines.extend([f"## `{prefix.rstrip('.') or 'top level'}`", "", "| key | type | default | meaning |", "|---|---|---|---|"])
     for f in dataclasses.fields(cls):
       t = hints[f.name]
-      inner = next((a for a in typing.get_args(t) if dataclasses.is_dataclass(a)), None)
-      if dataclasses.is_dataclass(t) or (isinstance(t, types.UnionType) and inner):  # X, or X | None
-        nested.append((inner or t, prefix + f.name + "."))
-        if isinstance(t, types.UnionType):
-          lines.append(f"| `{prefix}{f.name}` | {_type(t)} | `{f.default}` | {docs.get(f.name, '')} |")
+      inner, by_name = config.nested(t)
+      if inner is t:  # a group of its own: its table, no row
+        nested.append((inner, prefix + f.name + "."))
         continue
-      if typing.get_origin(t) is dict and inner:  # dict[str, X]: X's keys under each name
-        nested.append((inner, prefix + f.name + ".NAME."))
+      if inner is not None:  # X | None, or dict[str, X]: a row, and X's keys under it (or under each name)
+        nested.append((inner, prefix + f.name + (".NAME." if by_name else ".")))
       default = f.default if f.default_factory is dataclasses.MISSING else f.default_factory()
       lines.append(f"| `{prefix}{f.name}` | {_type(t)} | `{default}` | {docs.get(f.name, '')} |")
     lines.append("")

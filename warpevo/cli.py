@@ -4,7 +4,6 @@ valid choices (exit 2), and no run directory is created for it."""
 from __future__ import annotations
 
 import dataclasses
-import types
 import typing
 from importlib import resources
 from pathlib import Path
@@ -30,17 +29,17 @@ def search_dirs(searchpath: list[str]) -> list[str]:
 
 def _schema_keys(cls, prefix: str = "") -> set[str]:
   """Every key of the schema, dotted; a dict-valued key (``env.robot.terms``) as ``KEY.*``: any name under it."""
+  from .config import nested
+
   keys = set()
   hints = typing.get_type_hints(cls)
   for f in dataclasses.fields(cls):
-    t = hints[f.name]
-    if isinstance(t, types.UnionType):  # X | None: X
-      t = next((a for a in typing.get_args(t) if dataclasses.is_dataclass(a)), t)
+    inner, by_name = nested(hints[f.name])
     keys.add(prefix + f.name)
-    if dataclasses.is_dataclass(t):
-      keys |= _schema_keys(t, prefix + f.name + ".")
-    elif typing.get_origin(t) is dict:
+    if by_name:
       keys.add(prefix + f.name + ".*")
+    elif inner is not None:
+      keys |= _schema_keys(inner, prefix + f.name + ".")
   return keys
 
 

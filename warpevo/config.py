@@ -7,6 +7,8 @@ holds the types, defaults and meaning of every key, and ``validate`` the checks 
 from __future__ import annotations
 
 import dataclasses
+import types
+import typing
 from dataclasses import dataclass, field
 from typing import Any
 
@@ -347,6 +349,14 @@ def to_config(node) -> Config:
   if not isinstance(cfg, Config):
     raise TypeError(f"expected a Config node, got {type(cfg).__name__}")
   return cfg
+
+
+def nested(t) -> tuple[type | None, bool]:
+  """What a schema field of type t holds of the schema: its dataclass (t's own, X's of ``X | None``, or the
+  values' of ``dict[str, X]``; None for a plain value) and whether the field is such a dict, by name."""
+  is_dict = typing.get_origin(t) is dict
+  args = typing.get_args(t)[1:] if is_dict else typing.get_args(t) if isinstance(t, types.UnionType) else (t,)
+  return next((a for a in args if isinstance(a, type) and dataclasses.is_dataclass(a)), None), is_dict
 
 
 def typed(cls, data: dict):

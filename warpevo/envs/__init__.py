@@ -85,14 +85,12 @@ def builtin(name: str) -> dict:
   """warpevo/conf/env/NAME.yaml as a dict (its env, network, ... keys)."""
   from omegaconf import OmegaConf
 
+  from ..cli import choices
+
   path = ENV_CONF.joinpath(f"{name}.yaml")
   if not path.is_file():
-    raise ValueError(f"unknown env {name!r}; valid choices: {', '.join(builtin_names())}")
+    raise ValueError(f"unknown env {name!r}; valid choices: {', '.join(choices('env'))}")
   return OmegaConf.to_container(OmegaConf.create(path.read_text()))  # type: ignore[return-value]
-
-
-def builtin_names() -> list[str]:
-  return sorted(p.name[: -len(".yaml")] for p in ENV_CONF.iterdir() if p.name.endswith(".yaml"))
 
 
 def builtin_hidden(name: str) -> int:

@@ -41,7 +41,7 @@ class EnvLayout:
     """Raises ValueError where env names what mjm lacks: its torso, a foot, the root joint it declares."""
     joints = mjm.actuator_trnid[:, 0]
     torso = _named(mjm, mujoco.mjtObj.mjOBJ_BODY, env.torso, "env.robot.torso body")
-    _check_root(env, mjm)
+    _check_root(env, mjm, torso)
     planar = env.root_kind == PLANAR
     root_offset = tuple(float(v) for v in mjm.body_pos[torso]) if planar else (0.0, 0.0, 0.0)
     geom_foot = np.full(mjm.ngeom, -1, dtype=np.int32)
@@ -65,7 +65,7 @@ class EnvLayout:
       joint_lower=mjm.jnt_range[joints, 0].astype(np.float32),
       joint_upper=mjm.jnt_range[joints, 1].astype(np.float32),
       geom_foot=geom_foot,
-      foot_fatal=np.array([*env.fatal, 0][: max(len(env.fatal), 1)], dtype=np.int32),
+      foot_fatal=np.array(env.fatal or (False,), dtype=np.int32),
       floor_geom=physics.floor_geom(mjm),
       park_qpos=park.astype(np.float32),
       obs_bases=(bases.get("torso", -1), bases.get("joints", -1), bases.get("feet", -1), nobs - BEHAVIOURS),
@@ -79,7 +79,7 @@ def _named(mjm: mujoco.MjModel, kind, name: str, what: str) -> int:
   return i
 
 
-def _check_root(env: EnvSpec, mjm: mujoco.MjModel) -> None:
+def _check_root(env: EnvSpec, mjm: mujoco.MjModel, torso: int) -> None:
   """The root kinds' coordinates are where the kernels read them: planar's slide x, slide z, hinge y as
   qpos 0..2, free's position and quaternion as qpos 0..6."""
   J = mujoco.mjtJoint
@@ -87,7 +87,7 @@ def _check_root(env: EnvSpec, mjm: mujoco.MjModel) -> None:
   axes = [(1, 0, 0), (0, 0, 1), (0, 1, 0)] if env.root_kind == PLANAR else [None]
   got = [int(t) for t in mjm.jnt_type[: len(want)]]
   ok = got == [int(t) for t in want] and all(a is None or np.allclose(mjm.jnt_axis[j], a) for j, a in enumerate(axes))
-  if not ok or mjm.jnt_bodyid[0] != _named(mjm, mujoco.mjtObj.mjOBJ_BODY, env.torso, "env.robot.torso body"):
+  if not ok or mjm.jnt_bodyid[0] != torso:
     root = ROOTS[env.root_kind]
     raise ValueError(
       f"env.robot.root {root!r} needs the torso's first joints to be {'slide x, slide z, hinge y' if root == 'planar' else 'a free joint'}; valid choices: {', '.join(ROOTS)}"

@@ -85,8 +85,7 @@ def tell(state: ESState, z: np.ndarray, utility: np.ndarray, cfg: ESConfig) -> E
   """The next state (see the module docstring)."""
   n, lam = state.theta.size, utility.size
   k = Constants.of(n, lam)
-  zs = np.empty((lam, n))
-  zs[0::2], zs[1::2] = z, -z
+  zs = mirrored(np.zeros(n), z)  # each candidate's own sample, ±z as ask drew them
   best = np.argsort(-utility, kind="stable")[: k.weights.size]
   z_sel = zs[best]
   y_sel = np.sqrt(state.c) * z_sel

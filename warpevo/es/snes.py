@@ -57,8 +57,7 @@ def rank_utilities(utility: np.ndarray) -> np.ndarray:
 def tell(state: ESState, s: np.ndarray, utility: np.ndarray, cfg: ESConfig) -> ESState:
   """The next state (see the module docstring)."""
   u = rank_utilities(utility)
-  z = np.empty((utility.size, s.shape[1]))
-  z[0::2], z[1::2] = s, -s
+  z = mirrored(np.zeros(s.shape[1]), s)  # each candidate's own sample, ±s as ask drew them
   d = state.theta.size
   eta_sigma = (3 + np.log(d)) / (5 * np.sqrt(d)) if cfg.sigma_lr is None else cfg.sigma_lr
   theta = state.theta + cfg.lr * state.sigma * (u @ z)
