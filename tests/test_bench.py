@@ -73,7 +73,8 @@ def test_ttf_case_trains_the_strategy_and_network_it_names(capsys):
   network, stepsize schedule, σ and seed, and a batch as wide as strategy 1's (3 individuals × 2 behaviours + 4
   post-evaluation episodes)."""
   curves: dict = {}
-  bench.time_to_fitness("hopper", 1, 0.01, 0.0, "cpu", [1e9], curves, strategy="per_behaviour", network="gated", sigma=0.05, seed=3, lr_decay=0.9)
+  setting = {"pairs": 1, "lr": 0.01, "strategy": "per_behaviour", "network": "gated", "sigma": 0.05, "seed": 3, "lr_decay": 0.9}
+  bench.time_to_fitness("hopper", [setting], 0.0, "cpu", [1e9], curves)
   case = "ttf.hopper.per_behaviour.gated.pairs1.lr0.01.decay0.9.sigma0.05.seed3"
   out = bench_metrics(capsys, "ttf.")
   assert float(out[f"{case}.generations"]) == 1 and float(out[f"{case}.s_to_1e+09"]) == np.inf
@@ -87,8 +88,8 @@ def test_ttf_batch_trains_each_seed_as_it_would_alone(capsys):
   """Seeds 1 and 2 side by side in one batch: each its own case and curve, whose generations (steps, best
   post-evaluation fitness, training returns per behaviour) equal those of seed 2 trained alone."""
   curves: dict = {}
-  bench.time_to_fitness("hopper", 1, 0.01, 2.0, "cpu", [1e9], curves, batch=2)
-  bench.time_to_fitness("hopper", 1, 0.01, 2.0, "cpu", [1e9], curves, seed=2)
+  bench.time_to_fitness("hopper", [{"pairs": 1, "lr": 0.01, "batch": 2}], 2.0, "cpu", [1e9], curves)
+  bench.time_to_fitness("hopper", [{"pairs": 1, "lr": 0.01, "seed": 2}], 2.0, "cpu", [1e9], curves)
   out = bench_metrics(capsys, "ttf.")
   assert {"ttf.hopper.pairs1.lr0.01.batch2.generations", "ttf.hopper.pairs1.lr0.01.batch2.seed2.generations"} <= set(out)
   pair, alone = curves["ttf.hopper.pairs1.lr0.01.batch2.seed2"], curves["ttf.hopper.pairs1.lr0.01.seed2"]
@@ -98,6 +99,27 @@ def test_ttf_batch_trains_each_seed_as_it_would_alone(capsys):
   assert n >= 2
   assert [p[1:] for p in pair["curve"][:n]] == [p[1:] for p in alone["curve"][:n]]
   assert [p[1:] for p in curves["ttf.hopper.pairs1.lr0.01.batch2"]["curve"][:n]] != [p[1:] for p in alone["curve"][:n]]  # seeds differ
+
+
+def test_ttf_settings_trained_together_each_train_as_alone(capsys):
+  """OpenAI-ES and SNES side by side in one batch: each its own case, named after its ES, with SNES's own η_μ
+  (conf/es/snes.yaml) kept over the options' lr, and the SNES replication's generations equal to SNES
+  trained alone."""
+  settings = bench.ttf_settings([("openai", 0.01), ("snes", 0.01), ("snes", 0.5)], ("es", "lr"))
+  assert settings == [{"es": "openai", "lr": 0.01}, {"es": "snes", "lr": 1.0}]
+  settings = [{**s, "pairs": 1} for s in settings]
+  joined: dict = {}
+  bench.time_to_fitness("hopper", settings, 2.0, "cpu", [1e9], joined)
+  alone: dict = {}
+  bench.time_to_fitness("hopper", settings[1:], 2.0, "cpu", [1e9], alone)
+  assert {"ttf.hopper.pairs1.lr0.01.generations", "ttf.hopper.snes.pairs1.lr1.generations"} <= set(bench_metrics(capsys, "ttf."))
+  openai, snes, snes_alone = joined["ttf.hopper.pairs1.lr0.01"], joined["ttf.hopper.snes.pairs1.lr1"], alone["ttf.hopper.snes.pairs1.lr1"]
+  assert (openai["es"], snes["es"], snes["lr"], snes["worlds"]) == ("openai", "snes", 1.0, 2 * snes_alone["worlds"])
+  assert bench._ttf_setting(snes) == "snes, 1 pairs, lr 1, σ 0.02"
+  n = min(len(snes["curve"]), len(snes_alone["curve"]))
+  assert n >= 2
+  assert [p[1:] for p in snes["curve"][:n]] == [p[1:] for p in snes_alone["curve"][:n]]
+  assert [p[1:] for p in openai["curve"][:n]] != [p[1:] for p in snes["curve"][:n]]  # the same seed, another ES
 
 
 def test_leaves_fall_is_the_first_generation_from_which_behaviour_2_stays_above_it():

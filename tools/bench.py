@@ -30,8 +30,11 @@ Prints ``case.metric value`` lines. Cases:
   generation's training return per behaviour; ``--plot`` draws them). Strategy 2 and the standard network
   at σ 0.02, seed 1, a constant stepsize, centered ranks over every candidate, unless ``--strategy``, ``--network``, ``--sigma``,
   ``--seed``, ``--rank-within``, ``--lr-decay`` say otherwise.
-  ``--batch R`` trains R seeds from each ``--seed`` side by side, each as it would alone: many seeds'
-  fitness per generation in one run's device time, on a batch's slower clock. ``--table`` tabulates saved
+  ``--es`` names the algorithms (each with what its conf/es file sets: SNES keeps its η_μ 1 over ``--lr``).
+  ``--batch R`` trains R seeds from each ``--seed`` side by side, each as it would alone, and
+  ``--together`` every setting of the options' product in one batch: many seeds' fitness per generation in
+  one run's device time, on a batch's slower clock (the ``throughput`` case at the batch's worlds and at
+  one run's tells how much slower). ``--table`` tabulates saved
   curves per setting and seed (fitness at ``--at`` generations and at the end, when behaviour 2 leaves the
   fall, Mann–Whitney U between settings), as BENCHMARKS.md's ttf tables show them.
 Compile time is reported apart (``*.compile_s``). Every option is checked before any case runs.
@@ -40,6 +43,7 @@ Compile time is reported apart (``*.compile_s``). Every option is checked before
   python tools/bench.py --case study --replications 1 11 22 64 --generations 5
   python tools/bench.py --case solver --run runs/h11 --iterations 10 4 3 2 --episodes 20
   python tools/bench.py --case ttf --pairs 256 1024 4096 --lr 0.03 --seconds 60 --curves ttf.json
+  python tools/bench.py --case ttf --es openai snes --batch 10 --together --seconds 300 --curves es.json
   python tools/bench.py --table ttf.json --at 20 40 60
 """
 
@@ -51,14 +55,18 @@ import dataclasses
 import itertools
 import json
 import time
+from collections.abc import Iterable
+from pathlib import Path
 from typing import Any
 
 import mujoco_warp as mjw
 import numpy as np
 import warp as wp
+from omegaconf import OmegaConf
 from scipy import stats
 
 from warpevo import envs, resume
+from warpevo.cli import CONF_DIR
 from warpevo.config import (
   NETWORK_TYPES,
   RANK_WITHIN,
@@ -74,6 +82,7 @@ from warpevo.config import (
 )
 from warpevo.device import resolve
 from warpevo.envs.layout import policy_network
+from warpevo.es import ALGORITHMS
 from warpevo.kernels.noop import noop
 from warpevo.policies import PolicyEpisodes, best_policies
 from warpevo.rollout import Rollout, Timing
@@ -408,6 +417,7 @@ def solver(run_dir: str, iterations: list[int], episodes: int, device: str, seed
 
 
 TTF_DEFAULTS: dict[str, Any] = {
+  "es": ESConfig.name,
   "strategy": "paired",
   "network": "standard",
   "rank_within": ESConfig.rank_within,
@@ -416,51 +426,68 @@ TTF_DEFAULTS: dict[str, Any] = {
   "batch": 1,
   "seed": Config.seed,
 }
-"""What a ttf run trains unless told otherwise (the study's settings, one replication alone); case names and
-plot labels name only what differs from these."""
-_TTF_LABELS = {"strategy": "{}", "network": "{}", "rank_within": "ranks within {}"}
+"""What a ttf setting trains unless told otherwise (the study's settings, one replication alone); a setting is
+these keys with ``pairs`` and ``lr``. Case names and plot labels name only what differs from these."""
+_TTF_LABELS = {"es": "{}", "strategy": "{}", "network": "{}", "rank_within": "ranks within {}"}
 """How a setting's name (_ttf_setting) words the choices it names only where they differ from the defaults."""
 
 
-def time_to_fitness(
-  env_name: str,
-  pairs: int,
-  lr: float,
-  seconds: float,
-  device: str,
-  levels: list[float],
-  curves: dict,
-  strategy: str = TTF_DEFAULTS["strategy"],
-  network: str = TTF_DEFAULTS["network"],
-  sigma: float = TTF_DEFAULTS["sigma"],
-  seed: int = TTF_DEFAULTS["seed"],
-  batch: int = TTF_DEFAULTS["batch"],
-  rank_within: str = TTF_DEFAULTS["rank_within"],
-  lr_decay: float = TTF_DEFAULTS["lr_decay"],
-) -> None:
-  """Trains `batch` replications (seeds seed, seed + 1, …) with `pairs` pairs each, side by side in one batch,
-  for `seconds` of wall time (after compiling); reports, per replication, the wall time at which its best
-  post-evaluation fitness first reaches each level. A batch of several trains each seed as it would alone
-  (tests/test_bench.py) in fewer device-seconds than one run each, at the cost of a slower wall clock per
-  generation: its times are a batch's, not one run's. Each replication's curve, one point per generation:
-  (seconds, steps, best post-evaluation fitness or None, the generation's mean training return per behaviour)."""
-  d = TTF_DEFAULTS
-  case = (
-    f"ttf.{env_name}" + ("" if strategy == d["strategy"] else f".{strategy}") + ("" if network == d["network"] else f".{network}") + f".pairs{pairs}.lr{lr:g}"
-  )
-  case += "" if rank_within == d["rank_within"] else f".rank_{rank_within}"
-  case += "" if lr_decay == d["lr_decay"] else f".decay{lr_decay:g}"
-  case += ("" if sigma == d["sigma"] else f".sigma{sigma:g}") + ("" if batch == d["batch"] else f".batch{batch}")
-  cfg = study_config(env_name, batch, pairs, device, strategy=strategy, network=network, lr=lr, sigma=sigma, rank_within=rank_within, lr_decay=lr_decay)
-  cfg.seed = seed
+def es_own_settings(name: str) -> dict[str, Any]:
+  """The settings an ES's conf/es file gives it beside its name (SNES: its mean's learning rate η_μ 1): what
+  ``es=NAME`` sets, which a ttf setting keeps over ``--lr``."""
+  own = OmegaConf.to_container(OmegaConf.load(Path(CONF_DIR, "es", f"{name}.yaml")))
+  assert isinstance(own, dict)
+  return {k: v for k, v in own.items() if k != "name"}
+
+
+def ttf_settings(product: Iterable[tuple], keys: tuple[str, ...]) -> list[dict[str, Any]]:
+  """The settings of an option product (tuples of ``keys``' values), each ES's own settings over the options'
+  (es_own_settings), each setting once, in order."""
+  settings: list[dict[str, Any]] = []
+  for values in product:
+    s = dict(zip(keys, values, strict=True))
+    s |= {k: v for k, v in es_own_settings(s["es"]).items() if k in s}
+    if s not in settings:
+      settings.append(s)
+  return settings
+
+
+def ttf_case(env_name: str, setting: dict[str, Any]) -> str:
+  """A ttf setting's case name: the env, what differs from TTF_DEFAULTS, the pairs and the stepsize."""
+  s, d = {**TTF_DEFAULTS, **setting}, TTF_DEFAULTS
+  case = f"ttf.{env_name}" + "".join(f".{s[k]}" for k in ("es", "strategy", "network") if s[k] != d[k]) + f".pairs{s['pairs']}.lr{s['lr']:g}"
+  case += "" if s["rank_within"] == d["rank_within"] else f".rank_{s['rank_within']}"
+  case += "" if s["lr_decay"] == d["lr_decay"] else f".decay{s['lr_decay']:g}"
+  return case + ("" if s["sigma"] == d["sigma"] else f".sigma{s['sigma']:g}") + ("" if s["batch"] == d["batch"] else f".batch{s['batch']}")
+
+
+def ttf_config(env_name: str, setting: dict[str, Any], device: str) -> Config:
+  """What a ttf setting trains: the study's protocol with the setting's ES, strategy, network and ES values,
+  `batch` replications from its seed, and no step budget (the case stops on the clock)."""
+  s = {**TTF_DEFAULTS, **setting}
+  es = {k: s[k] for k in ("lr", "sigma", "rank_within", "lr_decay")}
+  cfg = study_config(env_name, s["batch"], s["pairs"], device, strategy=s["strategy"], network=s["network"], name=s["es"], **es)
+  cfg.seed = s["seed"]
   cfg.budget_steps = 10**12
-  tr = Trainer(cfg, device)
-  points: dict[int, list] = {rep.seed: [] for rep in tr.reps}
+  return cfg
+
+
+def time_to_fitness(env_name: str, settings: list[dict[str, Any]], seconds: float, device: str, levels: list[float], curves: dict) -> None:
+  """Trains every setting (ttf_config: `batch` replications each, seeds seed, seed + 1, …) side by side in one
+  batch for `seconds` of wall time (after compiling); reports, per replication, the wall time at which its
+  best post-evaluation fitness first reaches each level. Each replication trains as it would alone
+  (tests/test_bench.py), so a batch of several seeds or settings gives their fitness per generation in fewer
+  device-seconds than a run each, at the cost of a slower wall clock per generation: its times are a batch's,
+  not one run's. Each replication's curve, one point per generation: (seconds, steps, best post-evaluation
+  fitness or None, the generation's mean training return per behaviour)."""
+  cfgs = [ttf_config(env_name, s, device) for s in settings]
+  tr = Trainer(cfgs[0], device, joined=[(c, None) for c in cfgs[1:]])
+  points: dict[int, list] = {rep.index: [] for rep in tr.reps}
 
   def record(done: list, t: float) -> None:
     for rep, generation in done:
       best = rep.state.best_post.fitness if np.isfinite(rep.state.best_post.fitness) else None
-      points[rep.seed].append((t, rep.state.steps, best, generation["returns_by_behaviour"]))
+      points[rep.index].append((t, rep.state.steps, best, generation["returns_by_behaviour"]))
 
   first = tr.step()  # compiles and captures; counted as generation 1
   t0 = time.perf_counter()
@@ -470,28 +497,31 @@ def time_to_fitness(
     done = tr.step()
     t = time.perf_counter() - t0
     record(done, t)
-  for rep in tr.reps:
-    name = case + ("" if rep.seed == d["seed"] else f".seed{rep.seed}")
-    trained = rep.cfg  # what the replication trained (the curve's labels)
-    curve = points[rep.seed]
-    curves[name] = {
-      "pairs": trained.es.pairs,
-      "lr": trained.es.lr,
-      "strategy": trained.strategy.name,
-      "network": trained.network.type,
-      "rank_within": trained.es.rank_within,
-      "lr_decay": trained.es.lr_decay,
-      "sigma": trained.es.sigma,
-      "batch": batch,
-      "seed": rep.seed,
-      "worlds": tr.rollout.nworld,
-      "curve": curve,
-    }
-    emit(name, "generations", rep.state.generation)
-    emit(name, "best_post_fitness", rep.state.best_post.fitness)
-    for level in levels:
-      hit = next((c[0] for c in curve if c[2] is not None and c[2] >= level), np.inf)
-      emit(name, f"s_to_{level:g}", hit)
+  for setting, reps in zip(settings, tr.members, strict=True):
+    case = ttf_case(env_name, setting)
+    for rep in reps:
+      name = case + ("" if rep.seed == TTF_DEFAULTS["seed"] else f".seed{rep.seed}")
+      trained = rep.cfg  # what the replication trained (the curve's labels)
+      curve = points[rep.index]
+      curves[name] = {
+        "es": trained.es.name,
+        "pairs": trained.es.pairs,
+        "lr": trained.es.lr,
+        "strategy": trained.strategy.name,
+        "network": trained.network.type,
+        "rank_within": trained.es.rank_within,
+        "lr_decay": trained.es.lr_decay,
+        "sigma": trained.es.sigma,
+        "batch": trained.replications,
+        "seed": rep.seed,
+        "worlds": tr.rollout.nworld,
+        "curve": curve,
+      }
+      emit(name, "generations", rep.state.generation)
+      emit(name, "best_post_fitness", rep.state.best_post.fitness)
+      for level in levels:
+        hit = next((c[0] for c in curve if c[2] is not None and c[2] >= level), np.inf)
+        emit(name, f"s_to_{level:g}", hit)
 
 
 def plot_curves(curves_json: str, png: str) -> list[str]:
@@ -678,6 +708,14 @@ def main() -> None:
   p.add_argument("--sigma", nargs="+", type=float, default=[TTF_DEFAULTS["sigma"]], help="perturbation std (ttf case)")
   p.add_argument("--seed", nargs="+", type=int, default=[TTF_DEFAULTS["seed"]], help="replication seeds (ttf case)")
   p.add_argument("--batch", type=int, default=TTF_DEFAULTS["batch"], help="replications side by side from each --seed (seeds seed, seed+1, …; ttf case)")
+  p.add_argument(
+    "--es",
+    nargs="+",
+    choices=list(ALGORITHMS),
+    default=[TTF_DEFAULTS["es"]],
+    help="ES algorithms (ttf case); each keeps what its conf/es file sets (SNES its lr)",
+  )
+  p.add_argument("--together", action="store_true", help="train every ttf setting side by side in one batch (ttf case; default: one run each)")
   p.add_argument("--strategy", nargs="+", choices=list(STRATEGIES), default=[TTF_DEFAULTS["strategy"]], help="evaluation strategies (ttf case)")
   p.add_argument("--network", nargs="+", choices=NETWORK_TYPES, default=[TTF_DEFAULTS["network"]], help="network types (ttf case)")
   p.add_argument("--seconds", type=float, default=60.0, help="wall time per run (ttf case)")
@@ -738,9 +776,10 @@ def main() -> None:
     solver(a.run, a.iterations, a.episodes, device, ls_iterations=a.ls_iterations)
   if "ttf" in a.case:
     curves: dict = {}
-    settings = itertools.product(a.strategy, a.network, a.rank_within, a.pairs, a.lr, a.lr_decay, a.sigma, a.seed)
-    for strategy, network, rank_within, pairs, lr, lr_decay, sigma, seed in settings:
-      time_to_fitness(a.env[0], pairs, lr, a.seconds, device, a.levels, curves, strategy, network, sigma, seed, a.batch, rank_within, lr_decay)
+    keys = ("es", "strategy", "network", "rank_within", "pairs", "lr", "lr_decay", "sigma", "seed", "batch")
+    settings = ttf_settings(itertools.product(a.es, a.strategy, a.network, a.rank_within, a.pairs, a.lr, a.lr_decay, a.sigma, a.seed, [a.batch]), keys)
+    for group in [settings] if a.together else [[s] for s in settings]:
+      time_to_fitness(a.env[0], group, a.seconds, device, a.levels, curves)
       if a.curves:  # rewritten after every run: a call cut off by its time limit keeps the runs it finished
         with open(a.curves, "w") as f:
           json.dump({"env": a.env[0], "device": wp.get_device(device).name, "levels": a.levels, "runs": curves}, f)
