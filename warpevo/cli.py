@@ -8,8 +8,9 @@ import typing
 from importlib import resources
 from pathlib import Path
 
+from .config import GROUPS
+
 CONF_DIR = str(resources.files("warpevo.conf"))
-GROUPS = ("env", "network", "strategy", "es", "experiment")
 
 
 class UsageError(ValueError):

@@ -14,6 +14,9 @@ from typing import Any
 
 from omegaconf import MISSING
 
+GROUPS = ("env", "network", "strategy", "es", "experiment")
+"""Hydra's config groups: warpevo/conf/'s folders, each a choice on the command line (``env=ant``)."""
+
 
 @dataclass
 class TermConfig:

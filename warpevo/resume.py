@@ -16,7 +16,7 @@ from pathlib import Path
 
 from omegaconf import OmegaConf
 
-from .config import Config, to_config
+from .config import GROUPS, Config, to_config
 from .log.reader import RunRecord, read
 
 RESUMABLE = {
@@ -37,7 +37,6 @@ RESUMABLE = {
   "resume_force",
   "auto_resume",
 }
-GROUPS = ("env", "network", "strategy", "es", "experiment")
 
 
 def flat(d: dict, prefix: str = "") -> dict:
