@@ -437,7 +437,7 @@ def es_own_settings(name: str) -> dict[str, Any]:
   ``es=NAME`` sets, which a ttf setting keeps over ``--lr``."""
   own = OmegaConf.to_container(OmegaConf.load(Path(CONF_DIR, "es", f"{name}.yaml")))
   assert isinstance(own, dict)
-  return {k: v for k, v in own.items() if k != "name"}
+  return {str(k): v for k, v in own.items() if k != "name"}
 
 
 def ttf_settings(product: Iterable[tuple], keys: tuple[str, ...]) -> list[dict[str, Any]]:
