@@ -172,7 +172,8 @@ class ESConfig:
   rank_within: str = "all"
   """Centered ranks over every candidate (all, the study) or among the episodes of the same behaviour,
   averaged over a candidate's episodes (behaviour: each behaviour weighs the same in the update, so neither
-  can be traded for the other unseen; how it did on the Hopper: BENCHMARKS.md)."""
+  can be traded for the other unseen; how it did on the Hopper: BENCHMARKS.md; on the Walker2d and the
+  HalfCheetah: docs/study.md)."""
   normalizer_fraction: float = 0.01
   """Fraction of episodes whose observations update the normaliser (the study: ~1%)."""
   normalizer_all: bool = False
