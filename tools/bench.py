@@ -56,17 +56,15 @@ import itertools
 import json
 import time
 from collections.abc import Iterable
-from pathlib import Path
 from typing import Any
 
 import mujoco_warp as mjw
 import numpy as np
 import warp as wp
-from omegaconf import OmegaConf
 from scipy import stats
 
 from warpevo import envs, resume
-from warpevo.cli import CONF_DIR
+from warpevo.cli import group_file
 from warpevo.config import (
   NETWORK_TYPES,
   RANK_WITHIN,
@@ -435,9 +433,7 @@ _TTF_LABELS = {"es": "{}", "strategy": "{}", "network": "{}", "rank_within": "ra
 def es_own_settings(name: str) -> dict[str, Any]:
   """The settings an ES's conf/es file gives it beside its name (SNES: its mean's learning rate η_μ 1): what
   ``es=NAME`` sets, which a ttf setting keeps over ``--lr``."""
-  own = OmegaConf.to_container(OmegaConf.load(Path(CONF_DIR, "es", f"{name}.yaml")))
-  assert isinstance(own, dict)
-  return {str(k): v for k, v in own.items() if k != "name"}
+  return {k: v for k, v in group_file("es", name).items() if k != "name"}
 
 
 def ttf_settings(product: Iterable[tuple], keys: tuple[str, ...]) -> list[dict[str, Any]]:

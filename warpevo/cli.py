@@ -8,7 +8,7 @@ import typing
 from importlib import resources
 from pathlib import Path
 
-from .config import GROUPS
+from .config import GROUPS, nested
 
 CONF_DIR = str(resources.files("warpevo.conf"))
 
@@ -22,6 +22,17 @@ def choices(group: str, search: list[str] | tuple[str, ...] = ()) -> list[str]:
   return sorted({p.stem for d in (CONF_DIR, *search) for p in Path(d, group).glob("*.yaml")})
 
 
+def group_file(group: str, name: str) -> dict:
+  """warpevo/conf/GROUP/NAME.yaml as a plain dict (what ``GROUP=NAME`` sets); a ValueError naming the
+  choices where the package has no such file."""
+  from omegaconf import OmegaConf
+
+  path = Path(CONF_DIR, group, f"{name}.yaml")
+  if not path.is_file():
+    raise ValueError(f"unknown {group} {name!r}; valid choices: {', '.join(choices(group))}")
+  return OmegaConf.to_container(OmegaConf.load(path))  # type: ignore[return-value]
+
+
 def search_dirs(searchpath: list[str]) -> list[str]:
   """The folders of Hydra search path entries (``hydra.searchpath=[file://DIR]``), absolute; pkg:// entries
   name packages, not folders, and are left out."""
@@ -30,8 +41,6 @@ def search_dirs(searchpath: list[str]) -> list[str]:
 
 def _schema_keys(cls, prefix: str = "") -> set[str]:
   """Every key of the schema, dotted; a dict-valued key (``env.robot.terms``) as ``KEY.*``: any name under it."""
-  from .config import nested
-
   keys = set()
   hints = typing.get_type_hints(cls)
   for f in dataclasses.fields(cls):

@@ -39,7 +39,6 @@ BEHAVIOURS = 2
 TORSO_OBS = 8  # the torso block's values (docs/protocol.md, "Observation")
 BEHAVIOUR_VALUE = 5.0  # the behaviour inputs: (5, 0) for behaviour 1, (0, 5) for behaviour 2
 MODELS = resources.files("warpevo.envs.models")
-ENV_CONF = resources.files("warpevo.conf").joinpath("env")
 
 
 @dataclasses.dataclass(frozen=True)
@@ -83,14 +82,9 @@ class EnvSpec:
 @cache
 def builtin(name: str) -> dict:
   """warpevo/conf/env/NAME.yaml as a dict (its env, network, ... keys)."""
-  from omegaconf import OmegaConf
+  from ..cli import group_file
 
-  from ..cli import choices
-
-  path = ENV_CONF.joinpath(f"{name}.yaml")
-  if not path.is_file():
-    raise ValueError(f"unknown env {name!r}; valid choices: {', '.join(choices('env'))}")
-  return OmegaConf.to_container(OmegaConf.create(path.read_text()))  # type: ignore[return-value]
+  return group_file("env", name)
 
 
 def builtin_hidden(name: str) -> int:
