@@ -236,7 +236,9 @@ class Config:
   """Seconds of training (from the first generation's start, after building the batch) after which no
   replication starts another generation: the running ones finish,
   every replication is checkpointed and the run exits unfinished (no summary.json); ``resume=RUN_DIR``
-  continues it exactly. For jobs with a time limit (a SLURM slot, a short allocation)."""
+  continues it exactly. For jobs with a time limit (a SLURM slot, a short allocation). Warp compiles the
+  kernels at the first generation's launches, so on an empty kernel cache (``WARP_CACHE_PATH``) that
+  compile, tens of seconds on a GPU, is inside the limit."""
   quiet: bool = False
   """No header, progress or summary lines on the terminal (they still go to the run dir's train.log)."""
   together: bool = False
