@@ -91,7 +91,7 @@ def test_export_dataset_errors(run_dir, tmp_path, capsys):
 
 def test_the_study_page_is_the_report_of_the_study_dataset(tmp_path):
   """docs/study.md's rows for strategy 1's Hopper condition are what warpevo-report prints from
-  study/hopper_per_behaviour_standard.npz alone (fitness, returns and falls by behaviour, what the policies do)."""
+  study/hopper_per_behaviour_standard.npz alone (fitness, returns and falls by behaviour, what the policies do under each command and both)."""
   from pathlib import Path
 
   root = Path(__file__).resolve().parents[1]
@@ -105,6 +105,6 @@ def test_the_study_page_is_the_report_of_the_study_dataset(tmp_path):
     if line.startswith(("| hopper | standard | per_behaviour |", "| hopper / standard / per_behaviour | "))
   ]
   page = (root / "docs" / "study.md").read_text()
-  assert len(rows) == 5  # fitness, returns by behaviour, two commands, the typical replication
-  for row in rows[:4]:
+  assert len(rows) == 6  # fitness, returns by behaviour, two commands, both commands, the typical replication
+  for row in rows[:5]:
     assert row in page

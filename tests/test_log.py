@@ -295,7 +295,7 @@ def test_report_best_replays_each_conditions_best_policy(runs, tmp_path):
 def test_report_behaviours_classifies_every_replications_best_policy(runs, tmp_path):
   """--behaviours: per condition and command, the replications' majority classes add up to the
   replications, the count performing the command as named is the one a replay of each policy gives, Fisher's
-  p compares the two conditions, and the scatter and the typical replication's filmstrips are written."""
+  p compares the two conditions, the replications doing both commands as named are counted, and the scatter and the typical replication's filmstrips are written."""
   from warpevo.tools import behaviours
 
   assert report.main([str(runs), "--out", str(tmp_path), "--behaviours", "--episodes", "2"]) == 0
@@ -307,10 +307,39 @@ def test_report_behaviours_classifies_every_replications_best_policy(runs, tmp_p
       assert sum(sum(c[b].values()) for c in r.counts) == 2 * len(recs)  # every episode in one class
       named = r.classes.commanded[b]
       assert f"| {report.label(key)} | {b + 1} | {named} | {r.performing(b)} of {len(recs)} |" in text
+    both = sum(m == list(r.classes.commanded) for m in r.majority)
+    assert f"| {report.label(key)} | {both} of {len(recs)} |" in text
   assert "| hopper / standard / paired | hopper / standard / per_behaviour |" in text
   assert (tmp_path / "behaviours.png").stat().st_size > 1000
   assert (tmp_path / "typical_hopper_standard_paired" / "behaviour_1.png").stat().st_size > 1000
   assert report.main([str(runs), "--behaviours", "--episodes", "0"]) == 2
+
+
+def test_behaviour_tables_count_the_replications_doing_both_commands():
+  """Hand-built majorities: of A's 3 replications one does both commands as named (forward, in place), of
+  B's two. Fisher's exact p by hand (margins 3 and 3, hypergeometric 1/20, 9/20, 9/20, 1/20): both, 1 of 3
+  against 2 of 3, p 1; command 1, 2 of 3 against 2 of 3, p 1; command 2, 2 of 3 against 3 of 3, p 1; and
+  3 of 3 against 0 of 3, p 2/20."""
+  from warpevo import envs
+  from warpevo.config import EnvConfig
+  from warpevo.tools import behaviours
+
+  classes = envs.spec(EnvConfig(name="hopper")).classes
+  fwd, inp = classes.commanded
+
+  def condition(majority):
+    return behaviours.Behaviours("hopper", classes, majority, [], [[{"dx": 0.0, "dy": 0.0, "height_mean": 0.0, "hops": 0.0}] * 2] * 3, 8)
+
+  a = condition([[fwd, inp], [fwd, "backward"], ["falls", inp]])
+  b = condition([[fwd, inp], [fwd, inp], ["falls", inp]])
+  assert (a.performing_both(), b.performing_both()) == (1, 2)
+  lines = behaviours.tables({"A": a, "B": b}, str, [("A", "B")])
+  assert "| A | 1 of 3 |" in lines and "| B | 2 of 3 |" in lines
+  assert "| first | second | command 1 | command 2 | both |" in lines
+  assert "| A | B | 1 | 1 | 1 |" in lines
+  a.majority = [[fwd, inp]] * 3
+  b.majority = [["falls", "backward"]] * 3
+  assert "| A | B | 0.1 | 0.1 | 0.1 |" in behaviours.tables({"A": a, "B": b}, str, [("A", "B")])
 
 
 def test_report_compares_the_returns_by_behaviour():

@@ -5,8 +5,9 @@ behaviour (one batch per condition, initial conditions from a fixed seed: ``warp
 episode described and classified (``warpevo.descriptors``). A replication *performs* a commanded behaviour
 *as named* when more than half of its episodes under that command fall in the class the command names
 (its robot's ``env.robot.classes``: the Hopper's forward, in place; the Ant's commanded heading). The report gains, per condition and
-command, how many replications' policies fall mostly in each class, Fisher's exact p between the conditions
-of one robot on the count performing as named, a scatter of each policy's mean displacement against its
+command, how many replications' policies fall mostly in each class, how many perform both commands as named
+(one controller, two behaviours: the study's question), Fisher's exact p between the conditions of one robot
+on each of these counts, a scatter of each policy's mean displacement against its
 mean height per command (``behaviours.png``), and the filmstrips of each condition's typical replication
 (median best post-evaluation fitness) beside the best one's (``--best``).
 """
@@ -50,6 +51,10 @@ class Behaviours:
     """Replications whose policy performs `command` as named."""
     return sum(m[command] == self.classes.commanded[command] for m in self.majority)
 
+  def performing_both(self) -> int:
+    """Replications whose one policy performs each command as named: the study's question, answered yes."""
+    return sum(m[0] == self.classes.commanded[0] and m[1] == self.classes.commanded[1] for m in self.majority)
+
 
 def of_condition(recs: list[RunRecord], stored: dict[str, tuple], episodes: int, device: str) -> Behaviours:
   """What a condition's policies do: as a dataset stored it, where it holds every replication's replay at
@@ -92,7 +97,8 @@ def replay_condition(recs: list[RunRecord], episodes: int, device: str, seed: in
 
 
 def tables(results: dict[tuple, Behaviours], label, pairs: list[tuple]) -> list[str]:
-  """The report's lines: classes per condition and command, then Fisher's p between conditions."""
+  """The report's lines: classes per condition and command, the replications doing both, then Fisher's p
+  between conditions."""
   lines = [
     "",
     "What the best policies do: each replication's best policy replayed, its class the one of most of its episodes per command (docs/behaviours.md).",
@@ -112,13 +118,16 @@ def tables(results: dict[tuple, Behaviours], label, pairs: list[tuple]) -> list[
         f"| {label(key)} | {b + 1} | {named} | {r.performing(b)} of {len(r.majority)} | {', '.join(f'{c} {n}' for c, n in by.items() if n)} | "
         f"{dx:+.2f}, {dy:+.2f} | {height:+.3f} | {hops:.1f} |"
       )
+  lines += ["", "| condition | replications performing both commands as named |", "|---|---|"]
+  lines += [f"| {label(key)} | {r.performing_both()} of {len(r.majority)} |" for key, r in results.items()]
   if pairs:
-    lines += ["", "Fisher's exact p (two-sided) on the replications performing each command as named:", ""]
-    lines += ["| first | second | command 1 | command 2 |", "|---|---|---|---|"]
+    lines += ["", "Fisher's exact p (two-sided) on the replications performing each command, and both, as named:", ""]
+    lines += ["| first | second | command 1 | command 2 | both |", "|---|---|---|---|---|"]
     for a, b in pairs:
       ra, rb = results[a], results[b]
-      ps = [fisher(ra.performing(c), len(ra.majority), rb.performing(c), len(rb.majority)) for c in range(2)]
-      lines.append(f"| {label(a)} | {label(b)} | {ps[0]:.3g} | {ps[1]:.3g} |")
+      counts = [(ra.performing(c), rb.performing(c)) for c in range(2)] + [(ra.performing_both(), rb.performing_both())]
+      ps = [fisher(x, len(ra.majority), y, len(rb.majority)) for x, y in counts]
+      lines.append(f"| {label(a)} | {label(b)} | {' | '.join(f'{p:.3g}' for p in ps)} |")
   return lines
 
 
