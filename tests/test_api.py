@@ -19,7 +19,7 @@ def log(tmp_path_factory):
   from hydra import compose, initialize_config_dir
   from omegaconf import OmegaConf
 
-  from warpevo.cli import CONF_DIR
+  from warpevo.conf import CONF_DIR
   from warpevo.config import register
   from warpevo.tools.train import run
 

@@ -11,7 +11,7 @@ from hydra import compose, initialize_config_dir
 from mcap.reader import NonSeekingReader
 from omegaconf import OmegaConf
 
-from warpevo.cli import CONF_DIR
+from warpevo.conf import CONF_DIR
 from warpevo.config import register
 from warpevo.log.reader import read
 from warpevo.tools.train import run

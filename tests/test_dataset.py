@@ -7,7 +7,7 @@ from hydra import compose, initialize_config_dir
 from omegaconf import OmegaConf
 
 from warpevo import dataset
-from warpevo.cli import CONF_DIR
+from warpevo.conf import CONF_DIR
 from warpevo.config import register
 from warpevo.policies import best_policy
 from warpevo.tools import behaviours, export, report

@@ -10,7 +10,7 @@ from hydra import compose, initialize_config_dir
 from omegaconf import OmegaConf
 
 from warpevo import resume
-from warpevo.cli import CONF_DIR
+from warpevo.conf import CONF_DIR
 from warpevo.config import ESConfig, register
 from warpevo.es import ALGORITHMS, cmaes, pgpe, snes
 from warpevo.es.shaping import centered_ranks

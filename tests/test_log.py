@@ -15,7 +15,7 @@ from omegaconf import OmegaConf
 from scipy import stats as sps
 
 from warpevo.analysis import behaviour_matrix, differentiation, separation
-from warpevo.cli import CONF_DIR
+from warpevo.conf import CONF_DIR
 from warpevo.config import register
 from warpevo.log import arrays
 from warpevo.log.reader import read

@@ -223,7 +223,7 @@ def test_a_stop_after_a_replication_is_done_resumes_it_done(tmp_path):
   from hydra import compose, initialize_config_dir
   from omegaconf import OmegaConf
 
-  from warpevo.cli import CONF_DIR
+  from warpevo.conf import CONF_DIR
   from warpevo.config import register
   from warpevo.tools.train import Job, drive
 

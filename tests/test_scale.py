@@ -12,7 +12,7 @@ import pytest
 from hydra import compose, initialize_config_dir
 
 from warpevo import device
-from warpevo.cli import CONF_DIR
+from warpevo.conf import CONF_DIR
 from warpevo.config import register
 from warpevo.log.reader import read
 

@@ -64,7 +64,7 @@ import warp as wp
 from scipy import stats
 
 from warpevo import envs, resume
-from warpevo.cli import group_file
+from warpevo.conf import group_file
 from warpevo.config import (
   NETWORK_TYPES,
   RANK_WITHIN,

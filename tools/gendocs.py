@@ -17,7 +17,7 @@ import typing
 from pathlib import Path
 
 from warpevo import config
-from warpevo.cli import choices
+from warpevo.conf import choices
 from warpevo.log import schemas
 
 DOCS = Path(__file__).resolve().parents[1] / "docs"

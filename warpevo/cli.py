@@ -5,32 +5,14 @@ from __future__ import annotations
 
 import dataclasses
 import typing
-from importlib import resources
 from pathlib import Path
 
+from .conf import CONF_DIR, choices
 from .config import GROUPS, nested
-
-CONF_DIR = str(resources.files("warpevo.conf"))
 
 
 class UsageError(ValueError):
   """A bad command line; its message is the one line shown to the user."""
-
-
-def choices(group: str, search: list[str] | tuple[str, ...] = ()) -> list[str]:
-  """A group's choices: warpevo/conf's and those in the ``search`` folders (``search_dirs``)."""
-  return sorted({p.stem for d in (CONF_DIR, *search) for p in Path(d, group).glob("*.yaml")})
-
-
-def group_file(group: str, name: str) -> dict:
-  """warpevo/conf/GROUP/NAME.yaml as a plain dict (what ``GROUP=NAME`` sets); a ValueError naming the
-  choices where the package has no such file."""
-  from omegaconf import OmegaConf
-
-  path = Path(CONF_DIR, group, f"{name}.yaml")
-  if not path.is_file():
-    raise ValueError(f"unknown {group} {name!r}; valid choices: {', '.join(choices(group))}")
-  return OmegaConf.to_container(OmegaConf.load(path))  # type: ignore[return-value]
 
 
 def search_dirs(searchpath: list[str]) -> list[str]:

@@ -82,7 +82,7 @@ class EnvSpec:
 @cache
 def builtin(name: str) -> dict:
   """warpevo/conf/env/NAME.yaml as a dict (its env, network, ... keys)."""
-  from ..cli import group_file
+  from ..conf import group_file
 
   return group_file("env", name)
 

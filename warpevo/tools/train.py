@@ -23,7 +23,8 @@ from hydra.types import RunMode
 from omegaconf import DictConfig
 
 from .. import checkpoint, files, rundir
-from ..cli import CONF_DIR, check_overrides, located, search_dirs
+from ..cli import check_overrides, located, search_dirs
+from ..conf import CONF_DIR
 from ..config import Config, done_fraction, register, to_config, to_dict, validate
 from ..log.arrays import encode
 from ..log.writer import RunLog, continue_log
