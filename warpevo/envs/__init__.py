@@ -19,6 +19,8 @@ from typing import Any
 
 import numpy as np
 
+from ..conf import group_file
+
 ROOTS = ("planar", "free")
 """Root joints, a root's code its index (warpevo.kernels.torso): planar = slide x, slide z, hinge y (the
 Hopper); free = a free joint (the Ant)."""
@@ -82,8 +84,6 @@ class EnvSpec:
 @cache
 def builtin(name: str) -> dict:
   """warpevo/conf/env/NAME.yaml as a dict (its env, network, ... keys)."""
-  from ..conf import group_file
-
   return group_file("env", name)
 
 
