@@ -53,7 +53,7 @@ class Behaviours:
 
   def performing_both(self) -> int:
     """Replications whose one policy performs each command as named: the study's question, answered yes."""
-    return sum(m[0] == self.classes.commanded[0] and m[1] == self.classes.commanded[1] for m in self.majority)
+    return sum(tuple(m) == self.classes.commanded for m in self.majority)
 
 
 def of_condition(recs: list[RunRecord], stored: dict[str, tuple], episodes: int, device: str) -> Behaviours:
