@@ -52,7 +52,7 @@ def test_presets_compose():
   p = config(["experiment=paper_ant"])
   assert (p.env.name, p.network.hidden, p.budget_steps, p.es.pairs, p.es.sigma) == ("ant", 100, 100_000_000, 20, 0.02)
   big = config(["experiment=large_population"])
-  assert (big.env.name, big.es.pairs, big.es.lr, big.es.sigma, big.strategy.name, big.budget_steps) == ("hopper", 256, 0.1, 0.1, "per_behaviour", 10_000_000)
+  assert (big.env.name, big.es.pairs, big.es.lr, big.es.sigma, big.strategy.name, big.budget_steps) == ("hopper", 512, 0.1, 0.1, "per_behaviour", 50_000_000)
   h = config(["experiment=paper_hopper", "network=gated", "es.sigma=0.03"])
   assert (h.network.type, h.es.sigma, h.strategy.name, h.budget_steps) == ("gated", 0.03, "paired", 50_000_000)
   # The study's settings, each from its one home: config.py's defaults (Hopper) or the robot's env file (Ant).
@@ -61,6 +61,20 @@ def test_presets_compose():
     for c in (config([f"experiment=paper_{robot}", "network=gated"]), config([f"env={robot}", "strategy=per_behaviour"])):
       got = (c.env.name, c.network.hidden, c.budget_steps, c.network.split, c.strategy.post_episodes, c.es.pairs, c.es.sigma, c.es.lr)
       assert got == (robot, hidden, budget, "paper", 4, 20, 0.02, 0.01)
+
+
+def test_large_population_trains_what_the_ttf_case_measured():
+  """BENCHMARKS.md's time to fitness times `tools/bench.py --case ttf --strategy per_behaviour --pairs 512 --lr
+  0.1 --sigma 0.1`; the preset must train exactly that setting, but for its step budget (the ttf case stops on
+  the clock)."""
+  from tools.bench import ttf_config
+  from warpevo.envs import robot_of
+
+  preset = config(["experiment=large_population", "device=cpu"])
+  timed = ttf_config("hopper", {"strategy": "per_behaviour", "pairs": 512, "lr": 0.1, "sigma": 0.1}, "cpu")
+  # Built in code, the ttf config names no robot: it trains the package's robot of its env's name.
+  timed.budget_steps, timed.env.robot = preset.budget_steps, robot_of(timed.env)
+  assert timed == preset
 
 
 def test_multirun_writes_every_job(tmp_path):
