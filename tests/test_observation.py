@@ -24,7 +24,7 @@ def observe(r, qpos, qvel, feet, behaviour):
   r.arrays.behaviour.assign(np.full(n, behaviour, np.int32))
   r.arrays.done.zero_()
   with wp.ScopedDevice(r.device):
-    r._observe()
+    r.step.observe()
   return r.arrays.obs.numpy()[0]
 
 

@@ -22,9 +22,9 @@ def run_policy(r, params, obs, mean, std, noise=0.0, noise_seed=None, length=0):
   r.arrays.done.zero_()
   r.arrays.lengths.fill_(length)
   r.arrays.noise_seed.assign(np.arange(r.nworld, dtype=np.int32) if noise_seed is None else noise_seed)
-  r.noise_std = noise
+  r.step.noise_std = noise
   with wp.ScopedDevice(r.device):
-    r._policy()
+    r.step.policy()
   return r.d.ctrl.numpy().astype(np.float64), r.arrays.hidden.numpy().T.astype(np.float64)
 
 

@@ -40,7 +40,7 @@ def record(env_name, variant, jump_weight, displacement_weight=1.0):
   with wp.ScopedDevice("cpu"):
     qpos.append(r.d.qpos.numpy().astype(np.float64))
     for _ in range(STEPS):
-      r.control_step()
+      r.step.run()
       qpos.append(r.d.qpos.numpy().astype(np.float64))
       ctrl.append(r.d.ctrl.numpy().astype(np.float64))
   return r, np.array(qpos), np.array(ctrl)

@@ -34,10 +34,10 @@ def test_finished_world_freezes_and_is_parked():
   stop = int(res.lengths.min())
   # Step the same episodes by hand: after a world terminates its return and length must not change.
   with wp.ScopedDevice("cpu"):
-    r._reset()
+    r.step.reset()
     seen = []
     for _ in range(int(res.lengths.max()) + 5):
-      r.control_step()
+      r.step.run()
       seen.append((r.arrays.returns.numpy().copy(), r.arrays.lengths.numpy().copy(), r.arrays.done.numpy().copy()))
   w = int(np.argmin(res.lengths))
   ret_at_end = seen[stop - 1][0][w]

@@ -55,7 +55,7 @@ import dataclasses
 import itertools
 import json
 import time
-from collections.abc import Iterable
+from collections.abc import Callable, Iterable
 from typing import Any
 
 import mujoco_warp as mjw
@@ -84,6 +84,7 @@ from warpevo.es import ALGORITHMS
 from warpevo.kernels.noop import noop
 from warpevo.policies import PolicyEpisodes, best_policies
 from warpevo.rollout import Rollout, Timing
+from warpevo.step import OVERFLOW_MASK, ControlStep
 from warpevo.strategies import STRATEGIES
 from warpevo.trainer import Runner, Trainer
 
@@ -114,7 +115,7 @@ def _timed_graph(fn, device: str, steps: int, repeats: int, before=None) -> floa
 
 def stage_costs(r: Rollout, device: str, steps: int, repeats: int) -> dict[str, float]:
   """Seconds per control step of each stage of r's control step, each timed alone as a graph."""
-  return {name: _timed_graph(fn, device, steps, repeats) for name, fn in r.stages().items()}
+  return {name: _timed_graph(fn, device, steps, repeats) for name, fn in r.step.stages().items()}
 
 
 @contextlib.contextmanager
@@ -165,7 +166,7 @@ def throughput(env_name: str, nworld: int, device: str, steps: int, repeats: int
   # iterations): at small batches each costs a near-fixed latency, which sets the floor of a control step.
   with wp.ScopedDevice(device), counted_launches() as launches:
     for t in range(steps):
-      r.control_step()
+      r.step.run()
       wp.copy(ctrl_log[t], r.d.ctrl)
     wp.synchronize_device(device)
   emit(case, "compile_s", time.perf_counter() - t0)
@@ -176,18 +177,18 @@ def throughput(env_name: str, nworld: int, device: str, steps: int, repeats: int
   # warpevo's kernels.
   def rollout_steps():
     for _ in range(steps):
-      r.control_step()
+      r.step.run()
 
   def raw_steps():
     for t in range(steps):
       wp.copy(r.d.ctrl, ctrl_log[t])
-      r._physics()
+      r.step.physics()
 
   sec_rollout = _timed_graph(rollout_steps, device, 1, repeats, before=r.start) / steps
   sec_raw = _timed_graph(raw_steps, device, 1, repeats, before=r.start) / steps
   emit(case, "raw_control_steps_per_s", nworld / sec_raw)
   emit(case, "raw_ms_per_control_step", 1e3 * sec_raw)
-  emit(case, "raw_physics_steps_per_s", nworld * r.substeps / sec_raw)
+  emit(case, "raw_physics_steps_per_s", nworld * r.step.substeps / sec_raw)
   emit(case, "rollout_control_steps_per_s", nworld / sec_rollout)
   emit(case, "us_per_world_step", 1e6 * sec_rollout / nworld)
   emit(case, "ratio", sec_raw / sec_rollout)
@@ -210,7 +211,7 @@ def throughput(env_name: str, nworld: int, device: str, steps: int, repeats: int
   emit(case, "ratio_held_controls", stages["physics"] / sec_rollout)
   for name, sec in stages.items():
     emit(case, f"stage.{name}.us_per_world_step", 1e6 * sec / nworld)
-  overflow = int(np.count_nonzero(r.d.overflow.numpy() & 0x1F))
+  overflow = int(np.count_nonzero(r.d.overflow.numpy() & OVERFLOW_MASK))
   emit(case, "overflow_worlds", overflow)
 
 
@@ -356,19 +357,24 @@ def streams_overlap(env_name: str, nworld: int, k: int, device: str, chunks: int
   emit(case, "throughput_gain", k * alone / together)
 
 
-class SolverCounting(Rollout):
-  """A rollout that, while ``loops`` is a list (and launching eagerly), appends after every substep the most
-  solver iterations any world took: MJWarp's solver loop runs until the last world converges or the cap."""
+class SolverCounting(ControlStep):
+  """A rollout's control step that, while ``loops`` is a list (and launched eagerly), appends after every
+  substep the most solver iterations any world took: MJWarp's solver loop runs until the last world converges
+  or the cap. ``read`` is the rollout's (Rollout.read: on its own stream)."""
 
   loops: list[int] | None = None
 
-  def _physics(self) -> None:
+  def __init__(self, step: ControlStep, read: Callable[..., list[np.ndarray]]):
+    self.__dict__.update(vars(step))  # the same model, data and arrays: the rollout's own step, counting
+    self.read = read
+
+  def physics(self) -> None:
     if self.loops is None:
-      super()._physics()
+      super().physics()
       return
     for _ in range(self.substeps):
       mjw.step(self.m, self.d)
-      self.loops.append(int(self._read(self.d.solver_niter)[0].max()))
+      self.loops.append(int(self.read(self.d.solver_niter)[0].max()))
 
 
 def solver(run_dir: str, iterations: list[int], episodes: int, device: str, seed: int = 0, ls_iterations: list[int] | None = None) -> None:
@@ -384,12 +390,13 @@ def solver(run_dir: str, iterations: list[int], episodes: int, device: str, seed
   for cap, ls_cap in itertools.product(iterations, ls_iterations or [cfg.physics.ls_iterations]):
     case = f"solver.{cfg.env.name}.it{cap}" + ("" if ls_cap == cfg.physics.ls_iterations else f".ls{ls_cap}")
     physics_cfg = dataclasses.replace(cfg.physics, iterations=cap, ls_iterations=ls_cap)
-    r = SolverCounting(env, cfg.env, physics_cfg, net, n, device, cfg.rollout, ngroup=batch.npolicy)
-    r.loops, r.use_graph = [], False  # one eager pass counts the launches and the solver loop's iterations
+    r = Rollout(env, cfg.env, physics_cfg, net, n, device, cfg.rollout, ngroup=batch.npolicy)
+    r.step = counting = SolverCounting(r.step, r.read)
+    counting.loops, r.use_graph = [], False  # one eager pass counts the launches and the solver loop's iterations
     with counted_launches() as launches:
       r.evaluate(*batch.args, action_noise=cfg.network.action_noise)
-    loops, control_steps = r.loops, r.timing.control_steps
-    r.loops, r.use_graph = None, cfg.rollout.graph
+    loops, control_steps = counting.loops, r.timing.control_steps
+    counting.loops, r.use_graph = None, cfg.rollout.graph
     r.evaluate(*batch.args, action_noise=cfg.network.action_noise)  # captures
     r.timing = Timing()
     t0 = time.perf_counter()

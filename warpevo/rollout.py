@@ -1,7 +1,7 @@
 """Batched episodes: nworld policies, each in its own MJWarp world, evaluated for up to max_steps.
 
-One control step is ``policy (3 launches) → substeps × mjw.step → observe → reward →
-describe → terminate → feet_contact``: Warp launches only, no host sync. ``check_every`` control steps are captured
+One control step is warpevo/step.py's launches (policy, physics, observation, reward, descriptors,
+termination, feet contacts), no host sync. ``check_every`` control steps are captured
 once as a graph and replayed — a CUDA graph on the GPU, Warp's recorded launch list on the CPU (which
 skips Python's per-launch cost: ~16× faster at 45 Hopper worlds, same results bit for bit); between
 replays the host reads which worlds are done. ``evaluate`` runs one batch until all are; the trainer
@@ -23,18 +23,17 @@ import mujoco_warp as mjw
 import numpy as np
 import warp as wp
 
-from warpevo.kernels import contacts, descriptors, observation, policy, reset, reward, termination
+from warpevo.kernels import descriptors
 from warpevo.kernels.termination import REASONS
 
 from . import physics
 from .config import EnvConfig, PhysicsConfig, RolloutConfig
 from .device import resolve as _resolve  # noqa: F401  (importing it configures Warp's logging)
-from .envs import BEHAVIOUR_VALUE, EnvSpec
+from .envs import EnvSpec
 from .envs.layout import EnvLayout
 from .network import NetworkSpec
+from .step import OVERFLOW_MASK, ControlStep
 
-# MJWarp overflow bits that mean a capacity was exceeded (its results are then wrong, not just inexact).
-OVERFLOW_MASK = int(mjw.OverflowType.NEFC | mjw.OverflowType.NJMAX_NNZ | mjw.OverflowType.BROADPHASE | mjw.OverflowType.NARROWPHASE | mjw.OverflowType.CCD)
 # The bit MJWarp sets in a world whose line search ran out of ``ls_iterations`` without converging: the step
 # then takes the best point found so far, a result inexact but not wrong, so such episodes are counted, not failed.
 LS_LIMIT = int(mjw.OverflowType.LS_ITERATIONS)
@@ -199,7 +198,6 @@ class Rollout:
     self.env, self.env_cfg, self.net = env, env_cfg, net
     self.nworld, self.ngroup, self.device = nworld, ngroup, device
     self.rollout_cfg = rollout_cfg or RolloutConfig()
-    self.substeps = physics_cfg.substeps
     self.mjm = physics.load_model(env, physics_cfg)
     self.layout = EnvLayout.read(env, self.mjm, physics_cfg.substeps)
     if net.nin != self.layout.nobs or net.nout != self.layout.nact:
@@ -220,9 +218,7 @@ class Rollout:
       self.arrays.norm_std.fill_(1.0)
       self.arrays.ngated.assign(ngated.astype(np.int32))
       self.consts = ModelArrays.of(env, L, self.mjm, self.weights)
-    # The kernels' constant vector arguments, built once rather than at every launch.
-    self.root_offset = wp.vec3(*L.root_offset)
-    self.target = wp.vec2(*env.target)
+    self.step = ControlStep(env, env_cfg, L, net, physics_cfg.substeps, self.m, self.d, self.arrays, self.consts, device)
     self.chunk = min(self.rollout_cfg.check_every, env_cfg.max_steps)
     self.use_graph = self.rollout_cfg.graph
     self._graph = None
@@ -237,7 +233,7 @@ class Rollout:
     with wp.ScopedDevice(self.device), wp.ScopedStream(self.stream, sync_enter=False):
       yield
 
-  def _read(self, *arrays: wp.array) -> list[np.ndarray]:
+  def read(self, *arrays: wp.array) -> list[np.ndarray]:
     """Host copies of device arrays, read on this rollout's stream only (the other streams run on)."""
     if self.stream is None:
       return [a.numpy().copy() for a in arrays]  # copies: on the CPU .numpy() is a view
@@ -250,206 +246,9 @@ class Rollout:
     wp.synchronize_stream(self.stream)
     return [b.numpy().copy() for b in bufs]
 
-  # -- launches -----------------------------------------------------------------------------------
-  def _launch(self, kernel, dim, inputs):
-    wp.launch(kernel, dim=dim, inputs=inputs, device=self.device)
-
-  def _reset(self) -> None:
-    L, env = self.layout, self.env
-    mjw.reset_data(self.m, self.d, reset=self.arrays.reset_mask)
-    self._launch(
-      reset.reset_worlds,
-      self.nworld,
-      [
-        env.root_kind,
-        self.root_offset,
-        L.z_initial,
-        self.target,
-        self.env_cfg.reset_noise,
-        self.consts.qpos0,
-        self.consts.joint_qposadr,
-        self.consts.park_qpos,
-        self.arrays.reset_mask,
-        self.arrays.reset_seed,
-        self.arrays.active,
-        self.d.qpos,
-        self.d.qvel,
-        self.arrays.track,
-        self.arrays.done,
-        self.arrays.skip,
-        self.arrays.returns,
-        self.arrays.term_sums,
-        self.arrays.lengths,
-        self.arrays.reasons,
-        self.arrays.episode_overflow,
-        self.arrays.feet,
-        self.arrays.descriptors,
-        self.arrays.obs_sum,
-        self.arrays.obs_sumsq,
-        self.arrays.obs_count,
-      ],
-    )
-    self._observe(self.arrays.skip)
-
-  def _observe(self, skip: wp.array | None = None) -> None:
-    """Observes every world not done (or, after a reset, not marked in skip)."""
-    L, env = self.layout, self.env
-    self._launch(
-      observation.observe,
-      self.nworld,
-      [
-        env.root_kind,
-        self.root_offset,
-        L.z_initial,
-        self.target,
-        self.consts.joint_qposadr,
-        self.consts.joint_dofadr,
-        self.consts.joint_lower,
-        self.consts.joint_upper,
-        BEHAVIOUR_VALUE,
-        *L.obs_bases,
-        self.d.qpos,
-        self.d.qvel,
-        self.arrays.feet,
-        self.arrays.behaviour,
-        self.arrays.done if skip is None else skip,
-        self.arrays.obs,
-      ],
-    )
-
-  def _policy(self) -> None:
-    n, net, L, done = self.nworld, self.net, self.layout, self.arrays.done
-    self._launch(
-      policy.normalize_inputs,
-      (L.nobs, n),
-      [
-        self.arrays.obs,
-        self.arrays.norm_mean,
-        self.arrays.norm_std,
-        self.arrays.world_group,
-        self.arrays.collect,
-        done,
-        self.arrays.x,
-        self.arrays.obs_sum,
-        self.arrays.obs_sumsq,
-        self.arrays.obs_count,
-      ],
-    )
-    self._launch(
-      policy.hidden_layer,
-      (net.nhidden - net.nhidden // 2, n),
-      [self.arrays.ngated, self.arrays.params, self.arrays.x, self.arrays.world_group, done, self.arrays.hidden],
-    )
-    self._launch(
-      policy.output_layer,
-      (L.nact, n),
-      [net.nin, self.noise_std, self.arrays.params, self.arrays.hidden, self.arrays.noise_seed, self.arrays.lengths, done, self.d.ctrl],
-    )
-
-  def _physics(self) -> None:
-    for _ in range(self.substeps):
-      mjw.step(self.m, self.d)
-
-  def _reward(self) -> None:
-    L, env = self.layout, self.env
-    self._launch(
-      reward.reward,
-      self.nworld,
-      [
-        env.root_kind,
-        self.root_offset,
-        L.z_initial,
-        self.target,
-        L.dt,
-        self.consts.joint_qposadr,
-        self.consts.joint_lower,
-        self.consts.joint_upper,
-        self.consts.term_kind,
-        self.consts.term_angle,
-        self.consts.weights,
-        self.d.qpos,
-        self.d.ctrl,
-        self.arrays.behaviour,
-        self.arrays.done,
-        self.arrays.descriptors,
-        self.arrays.track,
-        self.arrays.returns,
-        self.arrays.term_sums,
-      ],
-    )
-
-  def _describe(self) -> None:
-    self._launch(
-      descriptors.describe, self.nworld, [self.env.root_kind, self.root_offset, self.d.qpos, self.arrays.feet, self.arrays.done, self.arrays.descriptors]
-    )
-
-  def _terminate(self) -> None:
-    env = self.env
-    self._launch(
-      termination.terminate,
-      self.nworld,
-      [
-        env.root_kind,
-        self.root_offset,
-        max(env.z_fall, -1.0e30),
-        min(env.pitch_limit, 1.0e30),
-        self.env_cfg.max_steps,
-        OVERFLOW_MASK,
-        self.consts.park_qpos,
-        self.consts.foot_fatal,
-        self.d.overflow,
-        self.arrays.returns,
-        self.arrays.feet,
-        self.d.qpos,
-        self.d.qvel,
-        self.d.ctrl,
-        self.arrays.lengths,
-        self.arrays.reasons,
-        self.arrays.done,
-        self.arrays.episode_overflow,
-      ],
-    )
-
-  def _feet_contact(self) -> None:
-    self.arrays.feet.zero_()
-    self._launch(
-      contacts.feet_contact,
-      self.d.naconmax,
-      [self.layout.floor_geom, self.consts.geom_foot, self.d.nacon, self.d.contact.geom, self.d.contact.worldid, self.arrays.done, self.arrays.feet],
-    )
-
-  def stages(self) -> dict:
-    """The launches of one control step, in order, by stage name (for per-stage timing)."""
-    return {
-      "policy": self._policy,
-      "physics": self._physics,
-      "observe": self._observe,
-      "reward": self._reward,
-      "describe": self._describe,
-      "terminate": self._terminate,
-      "feet_contact": self._feet_contact,
-    }
-
-  def control_step(self, trajectory: Trajectory | None = None) -> None:
-    """One control step of every world (launches only, unless recording a trajectory)."""
-    if trajectory is not None:
-      trajectory.obs.append(self.arrays.obs.numpy().copy())
-      trajectory.live.append(self.arrays.done.numpy() == 0)
-    self._policy()
-    if trajectory is not None:
-      trajectory.ctrl.append(self.d.ctrl.numpy().copy())
-    self._physics()
-    self._observe()
-    self._reward()
-    self._describe()
-    if trajectory is not None:  # the state the reward saw, before a finished world is parked
-      trajectory.qpos.append(self.d.qpos.numpy().copy())
-    self._terminate()
-    self._feet_contact()
-
   def _chunk(self) -> None:
     for _ in range(self.chunk):
-      self.control_step()
+      self.step.run()
 
   def _run_chunk(self) -> None:
     with self._on_device():
@@ -479,7 +278,7 @@ class Rollout:
         self.arrays.reset_mask.fill_(1)
       else:
         self.arrays.reset_mask.assign(np.asarray(worlds, dtype=np.int32))
-      self._reset()
+      self.step.reset()
     self.timing.episodes += time.perf_counter() - t0
 
   def advance(self) -> np.ndarray:
@@ -504,12 +303,12 @@ class Rollout:
 
   def done_worlds(self) -> np.ndarray:
     """(nworld,) bool: which worlds' episodes have ended."""
-    return self._read(self.arrays.done)[0] != 0
+    return self.read(self.arrays.done)[0] != 0
 
   def results(self) -> RolloutResult:
     """The current per-world outcomes (a finished world's are final)."""
     t0 = time.perf_counter()
-    returns, lengths, reasons, term_sums, overflow, obs_sum, obs_sumsq, obs_count, desc = self._read(
+    returns, lengths, reasons, term_sums, overflow, obs_sum, obs_sumsq, obs_count, desc = self.read(
       self.arrays.returns,
       self.arrays.lengths,
       self.arrays.reasons,
@@ -557,9 +356,9 @@ class Rollout:
     n, L = self.nworld, self.layout
     if params.shape != (n, self.net.nparam):
       raise ValueError(f"params has shape {params.shape}; expected {(n, self.net.nparam)}")
-    if self._graph is not None and action_noise != self.noise_std:
+    if self._graph is not None and action_noise != self.step.noise_std:
       self._graph = None  # the noise std is baked into the captured launches
-    self.noise_std = float(action_noise)
+    self.step.noise_std = float(action_noise)
     zeros = np.zeros(n, dtype=np.int32)
     with self._on_device():
       if columns is None:
@@ -588,5 +387,5 @@ class Rollout:
     else:
       with self._on_device():
         while not self.done_worlds().all():
-          self.control_step(trajectory)
+          self.step.run(trajectory)
     return self.results()

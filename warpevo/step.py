@@ -1,0 +1,248 @@
+"""One control step of a rollout's worlds, as Warp launches: ``policy (3 launches) → substeps × mjw.step →
+observe → reward → describe → terminate → feet_contact``, and the reset that starts an episode. Launches
+only, no host sync (but for recording a trajectory), so that a rollout can capture them as a graph; what runs
+them, on which stream, and what is read back is warpevo/rollout.py's."""
+
+from __future__ import annotations
+
+from typing import TYPE_CHECKING
+
+import mujoco_warp as mjw
+import warp as wp
+
+from warpevo.kernels import contacts, descriptors, observation, policy, reset, reward, termination
+
+from .config import EnvConfig
+from .envs import BEHAVIOUR_VALUE, EnvSpec
+from .envs.layout import EnvLayout
+from .network import NetworkSpec
+
+if TYPE_CHECKING:
+  from .rollout import DeviceArrays, ModelArrays, Trajectory
+
+# MJWarp overflow bits that mean a capacity was exceeded (its results are then wrong, not just inexact).
+OVERFLOW_MASK = int(mjw.OverflowType.NEFC | mjw.OverflowType.NJMAX_NNZ | mjw.OverflowType.BROADPHASE | mjw.OverflowType.NARROWPHASE | mjw.OverflowType.CCD)
+
+
+class ControlStep:
+  """The launches of one control step over nworld worlds: the robot (env, layout), its MJWarp model and
+  data (m, d), the rollout's device arrays and constants (warpevo.rollout's DeviceArrays, ModelArrays)."""
+
+  def __init__(
+    self,
+    env: EnvSpec,
+    env_cfg: EnvConfig,
+    layout: EnvLayout,
+    net: NetworkSpec,
+    substeps: int,
+    m: mjw.Model,
+    d: mjw.Data,
+    arrays: DeviceArrays,
+    consts: ModelArrays,
+    device: str,
+  ):
+    self.env, self.env_cfg, self.layout, self.net, self.substeps = env, env_cfg, layout, net, substeps
+    self.m, self.d, self.arrays, self.consts, self.device = m, d, arrays, consts, device
+    self.nworld = d.nworld
+    self.noise_std = 0.0  # the action noise's std, baked into the launches (and a captured graph)
+    # The kernels' constant vector arguments, built once rather than at every launch.
+    self.root_offset = wp.vec3(*layout.root_offset)
+    self.target = wp.vec2(*env.target)
+
+  def _launch(self, kernel, dim, inputs):
+    wp.launch(kernel, dim=dim, inputs=inputs, device=self.device)
+
+  def reset(self) -> None:
+    """Starts an episode in the worlds marked in arrays.reset_mask (MJWarp's reset, the robot's initial
+    state, the episode's sums zeroed) and observes them."""
+    L, env = self.layout, self.env
+    mjw.reset_data(self.m, self.d, reset=self.arrays.reset_mask)
+    self._launch(
+      reset.reset_worlds,
+      self.nworld,
+      [
+        env.root_kind,
+        self.root_offset,
+        L.z_initial,
+        self.target,
+        self.env_cfg.reset_noise,
+        self.consts.qpos0,
+        self.consts.joint_qposadr,
+        self.consts.park_qpos,
+        self.arrays.reset_mask,
+        self.arrays.reset_seed,
+        self.arrays.active,
+        self.d.qpos,
+        self.d.qvel,
+        self.arrays.track,
+        self.arrays.done,
+        self.arrays.skip,
+        self.arrays.returns,
+        self.arrays.term_sums,
+        self.arrays.lengths,
+        self.arrays.reasons,
+        self.arrays.episode_overflow,
+        self.arrays.feet,
+        self.arrays.descriptors,
+        self.arrays.obs_sum,
+        self.arrays.obs_sumsq,
+        self.arrays.obs_count,
+      ],
+    )
+    self.observe(self.arrays.skip)
+
+  def observe(self, skip: wp.array | None = None) -> None:
+    """Observes every world not done (or, after a reset, not marked in skip)."""
+    L, env = self.layout, self.env
+    self._launch(
+      observation.observe,
+      self.nworld,
+      [
+        env.root_kind,
+        self.root_offset,
+        L.z_initial,
+        self.target,
+        self.consts.joint_qposadr,
+        self.consts.joint_dofadr,
+        self.consts.joint_lower,
+        self.consts.joint_upper,
+        BEHAVIOUR_VALUE,
+        *L.obs_bases,
+        self.d.qpos,
+        self.d.qvel,
+        self.arrays.feet,
+        self.arrays.behaviour,
+        self.arrays.done if skip is None else skip,
+        self.arrays.obs,
+      ],
+    )
+
+  def policy(self) -> None:
+    n, net, L, done = self.nworld, self.net, self.layout, self.arrays.done
+    self._launch(
+      policy.normalize_inputs,
+      (L.nobs, n),
+      [
+        self.arrays.obs,
+        self.arrays.norm_mean,
+        self.arrays.norm_std,
+        self.arrays.world_group,
+        self.arrays.collect,
+        done,
+        self.arrays.x,
+        self.arrays.obs_sum,
+        self.arrays.obs_sumsq,
+        self.arrays.obs_count,
+      ],
+    )
+    self._launch(
+      policy.hidden_layer,
+      (net.nhidden - net.nhidden // 2, n),
+      [self.arrays.ngated, self.arrays.params, self.arrays.x, self.arrays.world_group, done, self.arrays.hidden],
+    )
+    self._launch(
+      policy.output_layer,
+      (L.nact, n),
+      [net.nin, self.noise_std, self.arrays.params, self.arrays.hidden, self.arrays.noise_seed, self.arrays.lengths, done, self.d.ctrl],
+    )
+
+  def physics(self) -> None:
+    for _ in range(self.substeps):
+      mjw.step(self.m, self.d)
+
+  def reward(self) -> None:
+    L, env = self.layout, self.env
+    self._launch(
+      reward.reward,
+      self.nworld,
+      [
+        env.root_kind,
+        self.root_offset,
+        L.z_initial,
+        self.target,
+        L.dt,
+        self.consts.joint_qposadr,
+        self.consts.joint_lower,
+        self.consts.joint_upper,
+        self.consts.term_kind,
+        self.consts.term_angle,
+        self.consts.weights,
+        self.d.qpos,
+        self.d.ctrl,
+        self.arrays.behaviour,
+        self.arrays.done,
+        self.arrays.descriptors,
+        self.arrays.track,
+        self.arrays.returns,
+        self.arrays.term_sums,
+      ],
+    )
+
+  def describe(self) -> None:
+    self._launch(
+      descriptors.describe, self.nworld, [self.env.root_kind, self.root_offset, self.d.qpos, self.arrays.feet, self.arrays.done, self.arrays.descriptors]
+    )
+
+  def terminate(self) -> None:
+    env = self.env
+    self._launch(
+      termination.terminate,
+      self.nworld,
+      [
+        env.root_kind,
+        self.root_offset,
+        max(env.z_fall, -1.0e30),
+        min(env.pitch_limit, 1.0e30),
+        self.env_cfg.max_steps,
+        OVERFLOW_MASK,
+        self.consts.park_qpos,
+        self.consts.foot_fatal,
+        self.d.overflow,
+        self.arrays.returns,
+        self.arrays.feet,
+        self.d.qpos,
+        self.d.qvel,
+        self.d.ctrl,
+        self.arrays.lengths,
+        self.arrays.reasons,
+        self.arrays.done,
+        self.arrays.episode_overflow,
+      ],
+    )
+
+  def feet_contact(self) -> None:
+    self.arrays.feet.zero_()
+    self._launch(
+      contacts.feet_contact,
+      self.d.naconmax,
+      [self.layout.floor_geom, self.consts.geom_foot, self.d.nacon, self.d.contact.geom, self.d.contact.worldid, self.arrays.done, self.arrays.feet],
+    )
+
+  def stages(self) -> dict:
+    """The launches of one control step, in order, by stage name (for per-stage timing)."""
+    return {
+      "policy": self.policy,
+      "physics": self.physics,
+      "observe": self.observe,
+      "reward": self.reward,
+      "describe": self.describe,
+      "terminate": self.terminate,
+      "feet_contact": self.feet_contact,
+    }
+
+  def run(self, trajectory: Trajectory | None = None) -> None:
+    """One control step of every world (launches only, unless recording a trajectory)."""
+    if trajectory is not None:
+      trajectory.obs.append(self.arrays.obs.numpy().copy())
+      trajectory.live.append(self.arrays.done.numpy() == 0)
+    self.policy()
+    if trajectory is not None:
+      trajectory.ctrl.append(self.d.ctrl.numpy().copy())
+    self.physics()
+    self.observe()
+    self.reward()
+    self.describe()
+    if trajectory is not None:  # the state the reward saw, before a finished world is parked
+      trajectory.qpos.append(self.d.qpos.numpy().copy())
+    self.terminate()
+    self.feet_contact()
