@@ -21,52 +21,23 @@ round, runs trained together whose physics match (``share_key``) put their repli
 
 from __future__ import annotations
 
-import dataclasses
 import time
 
 import numpy as np
 
-from . import descriptors, envs
+from . import descriptors, envs, generation
 from .config import Config
 from .envs import BEHAVIOURS
 from .envs.layout import policy_network
-from .es import shaping
-from .replication import SEED_MAX, Pending, Replication
-from .rollout import REASONS, Rollout, RolloutResult, Trajectory
-
-
-@dataclasses.dataclass
-class Proposal:
-  """A generation's training episodes: the perturbations, the individuals and their behaviours."""
-
-  eps: np.ndarray  # (pairs, nparam)
-  behaviours: np.ndarray  # (individuals, episodes)
-  individuals: np.ndarray  # (individuals, nparam): the interleaved candidates, then the centroid
-
-
-@dataclasses.dataclass
-class Batch:
-  """What one replication puts into its slot of the batch this generation."""
-
-  proposal: Proposal | None  # None once the replication stopped training
-  norm_mean: np.ndarray
-  norm_std: np.ndarray
-  post: Pending | None
+from .generation import Batch, Slot
+from .replication import Replication
+from .rollout import Rollout, RolloutResult, Trajectory
 
 
 def share_key(cfg: Config) -> str:
   """What runs must agree on to share a batch: the env and its physics, the rollout settings, the hidden
   layer's size and the action noise (the policy's shape and what the captured launches bake in)."""
   return repr((cfg.env, cfg.physics, cfg.rollout, cfg.network.hidden, cfg.network.action_noise))
-
-
-@dataclasses.dataclass(frozen=True)
-class Slot:
-  """A replication's worlds in the batch: its training episodes lo:mid, its post-evaluation mid:hi."""
-
-  lo: int
-  mid: int
-  hi: int
 
 
 class Trainer:
@@ -123,16 +94,6 @@ class Trainer:
     """``rollout.overlap``, null meaning on for CUDA (a rollout with a stream)."""
     return self.rollout.stream is not None if self.cfg.rollout.overlap is None else self.cfg.rollout.overlap
 
-  # -- one generation ------------------------------------------------------------------------------
-  def _prepare(self, rep: Replication) -> Batch:
-    mean, std = rep.state.norm.mean, rep.state.norm.std
-    if not rep.state.training:
-      return Batch(None, mean, std, rep.state.pending)
-    eps, candidates = rep.algorithm.ask(rep.state.es, rep.state.rng, rep.cfg.es)
-    behaviours = rep.strategy.assign(rep.state.rng, rep.cfg.es.pairs)
-    individuals = np.vstack([candidates, rep.state.es.theta[None]])
-    return Batch(Proposal(eps, behaviours, individuals), mean, std, rep.state.pending)
-
   def _empty_inputs(self) -> dict[str, np.ndarray]:
     """Inputs with every world inactive and each replication's current normaliser, keyed by Rollout.upload's
     parameter names."""
@@ -150,97 +111,6 @@ class Trainer:
     }
     return x
 
-  def _fill(self, x: dict[str, np.ndarray], rep: Replication, b: Batch) -> None:
-    """Writes replication rep's slot of the inputs x for batch b (draws its episode seeds)."""
-    E, k, es = rep.strategy.episodes, rep.index, rep.cfg.es
-    lo, mid, hi = dataclasses.astuple(self.slots[k])
-    for key in ("params", "behaviour", "reset_seed", "noise_seed", "collect", "active"):
-      x[key][lo:hi] = 0
-    x["norm_mean"][k], x["norm_std"][k] = b.norm_mean, b.norm_std
-    if b.proposal is not None:
-      x["params"][lo:mid] = np.repeat(b.proposal.individuals, E, axis=0)
-      x["behaviour"][lo:mid] = b.proposal.behaviours.ravel()
-      x["reset_seed"][lo:mid] = rep.state.rng.integers(SEED_MAX, size=rep.ntrain)
-      x["noise_seed"][lo:mid] = rep.state.rng.integers(SEED_MAX, size=rep.ntrain)
-      if es.normalizer_all:
-        x["collect"][lo:mid] = 1
-      else:
-        x["collect"][lo:mid] = rep.state.rng.random(rep.ntrain) < es.normalizer_fraction
-      x["active"][lo:mid] = 1
-    if b.post is not None:
-      x["params"][mid:hi] = b.post.theta
-      x["behaviour"][mid:hi] = rep.strategy.post_behaviours()
-      x["reset_seed"][mid:hi] = rep.post_reset_seed
-      x["noise_seed"][mid:hi] = rep.post_noise_seed
-      x["active"][mid:hi] = 1
-
-  def _consume(self, rep: Replication, b: Batch, res: RolloutResult, wall_rollout: float) -> dict | None:
-    t0 = time.perf_counter()
-    lo, mid, hi = dataclasses.astuple(self.slots[rep.index])
-    returns = np.where(res.failed, np.nan, res.returns)
-    rep.state.steps += int(res.lengths[lo:hi].sum())
-    post_fitness, post_behaviours = None, None
-    if b.post is not None:
-      described = descriptors.describe(res.descriptors[mid:hi], res.lengths[mid:hi], res.reasons[mid:hi])
-      post_behaviours = descriptors.summary(self.env.classes, rep.strategy.post_behaviours(), described)
-      post_fitness = float(returns[mid:hi].mean())
-      rep.state.best_post.offer(post_fitness, b.post.theta, b.norm_mean, b.norm_std, b.post.generation)
-      rep.state.pending = None
-      rep.state.post_evaluations += 1
-    p = b.proposal
-    if p is None:
-      rep.state.wall_time = time.perf_counter() - rep.started
-      return None
-    ep_returns = returns[lo:mid].reshape(rep.individuals, rep.strategy.episodes)
-    fitness = rep.strategy.fitness(ep_returns)
-    cand = fitness[:-1]
-    centroid_f = fitness[-1]
-    es_step = bool(np.isfinite(cand).any())  # no candidate with a finite fitness (failed episodes): nothing to rank
-    rep.state.failed_in_a_row = 0 if es_step else rep.state.failed_in_a_row + 1
-    if es_step:
-      utility = shaping.utilities(cand, ep_returns[:-1], p.behaviours[:-1], rep.cfg.es.rank_within)
-      rep.state.es = rep.algorithm.tell(rep.state.es, p.eps, utility, rep.cfg.es)
-      collected = self.x["collect"][lo:mid].astype(bool)
-      rep.state.norm.add(res.obs_sum[lo:mid][collected].sum(0), res.obs_sumsq[lo:mid][collected].sum(0), res.obs_count[lo:mid][collected].sum())
-    rep.state.generation += 1
-    best_i = int(np.nanargmax(cand)) if np.isfinite(cand).any() else 0
-    best_f = cand[best_i]
-    # The post-evaluation candidate: the better of the centroid and the best sample (NaN loses).
-    use_centroid = np.isfinite(centroid_f) and not (best_f > centroid_f)
-    chosen = p.individuals[-1] if use_centroid else p.individuals[best_i]
-    chosen_f = centroid_f if use_centroid else best_f
-    rep.state.best.offer(chosen_f, chosen, b.norm_mean, b.norm_std, rep.state.generation)
-    rep.state.pending = Pending(chosen.copy(), rep.state.generation)
-    if rep.out_of_budget():
-      rep.state.training = False
-    behaviours = p.behaviours.ravel()
-    train_returns = returns[lo:mid]
-    reasons = res.reasons[lo:mid]
-    previous, rep.state.wall_time = rep.state.wall_time, time.perf_counter() - rep.started
-    stats = {
-      "generation": rep.state.generation,
-      "steps": rep.state.steps,
-      "fitness_best": float(best_f),
-      "fitness_mean": float(np.nanmean(cand)) if np.isfinite(cand).any() else None,
-      "fitness_centroid": float(centroid_f),
-      "post_fitness": post_fitness,
-      "post_behaviours": post_behaviours,
-      "best_fitness": rep.state.best.fitness,
-      "best_post_fitness": rep.state.best_post.fitness,
-      "returns_by_behaviour": [
-        float(np.nanmean(train_returns[behaviours == i])) if np.isfinite(train_returns[behaviours == i]).any() else None for i in range(BEHAVIOURS)
-      ],
-      "term_sums": {name: float(res.term_sums[lo:mid, j].mean()) for j, name in enumerate(self.env.terms)},
-      "length_mean": float(res.lengths[lo:mid].mean()),
-      "reasons": {name: int(np.sum(reasons == i)) for i, name in enumerate(REASONS) if i > 0},
-      "failed": int(res.failed[lo:mid].sum()),
-      "es_step": es_step,
-      "failed_in_a_row": rep.state.failed_in_a_row,
-      "ls_limit": int(res.ls_limit[lo:mid].sum()),
-      "wall": {"generation": rep.state.wall_time - previous, "rollout": wall_rollout, "es": time.perf_counter() - t0, "total": rep.state.wall_time},
-    }
-    return stats
-
   def _evaluate(self, x: dict[str, np.ndarray], trajectory: Trajectory | None = None) -> RolloutResult:
     return self.rollout.evaluate(**x, action_noise=self.cfg.network.action_noise, trajectory=trajectory)
 
@@ -255,9 +125,9 @@ class Trainer:
     rollout = self.rollout
     fresh = [r for r in self.reps if r.active and self.in_flight[r.index] is None and r.index not in self.draining]
     for rep in fresh:
-      b = self._prepare(rep)
+      b = generation.prepare(rep)
       self.in_flight[rep.index] = b
-      self._fill(self.x, rep, b)
+      generation.fill(self.x, rep, self.slots[rep.index], b)
     t1 = time.perf_counter()
     if fresh:
       slots = [slice(self.slots[rep.index].lo, self.slots[rep.index].hi) for rep in fresh]
@@ -299,7 +169,9 @@ class Trainer:
       batch = self.in_flight[k]
       self.in_flight[k] = None
       assert batch is not None
-      stats = self._consume(self.reps[k], batch, res, t1 - self.slot_started[k])
+      slot = self.slots[k]
+      collected = self.x["collect"][slot.lo : slot.mid].astype(bool)
+      stats = generation.consume(self.reps[k], self.env, slot, batch, res, collected, t1 - self.slot_started[k])
       if stats is not None:
         out.append((self.reps[k], stats))
     self.wall["evaluate"] += t1 - t0
