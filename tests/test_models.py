@@ -6,6 +6,7 @@ import numpy as np
 import pytest
 import warp as wp
 
+from tools import bench
 from warpevo import envs, physics
 from warpevo.config import EnvConfig, PhysicsConfig
 
@@ -99,6 +100,56 @@ def test_mjwarp_cpu_matches_mujoco_c(name):
   assert worst_step < 1e-5
   assert worst_free < 2e-3
   assert np.abs(d.qpos - m.qpos0).max() > 0.05  # it moved
+
+
+ABSENT = int(mujoco.mjtDisableBit.mjDSBL_SPRING | mujoco.mjtDisableBit.mjDSBL_DAMPER | mujoco.mjtDisableBit.mjDSBL_FRICTIONLOSS)
+
+
+@pytest.mark.parametrize("name", ROBOTS)
+def test_absent_stages_are_disabled_with_the_same_physics(name):
+  """No robot has springs, dampers or friction loss, so load_model disables those stages: MJWarp launches
+  fewer kernels per step and lands on the same states, bit for bit, as with them enabled."""
+  m = model(name)
+  assert m.opt.disableflags & ABSENT == ABSENT
+  full = model(name)
+  full.opt.disableflags &= ~ABSENT
+  rng = np.random.default_rng(1)
+  ctrls = rng.uniform(-1, 1, (40, 4, m.nu)).astype(np.float32)
+  qpos = (m.qpos0 + rng.uniform(-0.1, 0.1, (4, m.nq))).astype(np.float32)
+  states, launches = [], []
+  for mj in (m, full):
+    with wp.ScopedDevice("cpu"):
+      mm = mjw.put_model(mj)
+      nconmax, njmax = physics.contact_capacity(mj)
+      d = mjw.make_data(mj, nworld=4, nconmax=nconmax, njmax=njmax)
+      d.qpos.assign(qpos)
+      for i, c in enumerate(ctrls):
+        d.ctrl.assign(c)
+        if i == 0:
+          with bench.counted_launches() as n:
+            mjw.step(mm, d)
+          launches.append(n[0])
+        else:
+          mjw.step(mm, d)
+      states.append((d.qpos.numpy(), d.qvel.numpy()))
+  assert launches[0] < launches[1]
+  for a, b in zip(*states, strict=True):
+    np.testing.assert_array_equal(a, b)
+  assert np.abs(states[0][0] - qpos).max() > 0.05  # it moved
+
+
+def test_a_robot_with_damping_or_friction_loss_keeps_those_stages():
+  m = model("hopper")
+  m.opt.disableflags = 0
+  m.dof_damping[3] = 0.1
+  physics.disable_absent(m)
+  assert m.opt.disableflags == int(mujoco.mjtDisableBit.mjDSBL_FRICTIONLOSS)
+  m.opt.disableflags, m.dof_damping[3], m.dof_frictionloss[4] = 0, 0.0, 0.2
+  physics.disable_absent(m)
+  assert m.opt.disableflags == int(mujoco.mjtDisableBit.mjDSBL_SPRING | mujoco.mjtDisableBit.mjDSBL_DAMPER)
+  m.opt.disableflags, m.dof_frictionloss[4], m.opt.viscosity = 0, 0.0, 0.5
+  physics.disable_absent(m)
+  assert m.opt.disableflags == int(mujoco.mjtDisableBit.mjDSBL_FRICTIONLOSS)
 
 
 def test_contact_capacity_from_model():

@@ -20,6 +20,20 @@ INTEGRATORS = {
 }
 SOLVERS = {"newton": mujoco.mjtSolver.mjSOL_NEWTON, "cg": mujoco.mjtSolver.mjSOL_CG}
 CONES = {"pyramidal": mujoco.mjtCone.mjCONE_PYRAMIDAL, "elliptic": mujoco.mjtCone.mjCONE_ELLIPTIC}
+# What the passive-force stage (springs, dampers, gravity compensation, fluid) and the friction-loss
+# constraints read: a model with none of it has those stages disabled (disable_absent).
+_PASSIVE_INPUTS = (
+  "jnt_stiffness",
+  "jnt_stiffnesspoly",
+  "dof_damping",
+  "dof_dampingpoly",
+  "tendon_stiffness",
+  "tendon_damping",
+  "actuator_damping",
+  "actuator_dampingpoly",
+  "body_gravcomp",
+)
+_FRICTIONLOSS_INPUTS = ("dof_frictionloss", "tendon_frictionloss")
 # Contacts one geom can make with the floor plane, by MuJoCo geom type.
 _PLANE_CONTACTS = {mujoco.mjtGeom.mjGEOM_SPHERE: 1, mujoco.mjtGeom.mjGEOM_CAPSULE: 2}
 
@@ -39,7 +53,22 @@ def load_model(env: EnvSpec, cfg: PhysicsConfig) -> mujoco.MjModel:
   mjm.opt.cone = _choice(CONES, cfg.cone, "physics.cone")
   mjm.opt.iterations = cfg.iterations
   mjm.opt.ls_iterations = cfg.ls_iterations
+  disable_absent(mjm)
   return mjm
+
+
+def disable_absent(mjm: mujoco.MjModel) -> None:
+  """Disables the stages a model has no input for. MJWarp launches the passive-force kernels (and, under
+  Euler, its implicit-damping test) and the friction-loss rows every substep whatever the model holds, and
+  at small batches a GPU control step costs about its launches' latency. A model without springs, dampers,
+  gravity compensation, fluid, flexes or plugins gets ``mjDSBL_SPRING | mjDSBL_DAMPER``; one without
+  friction loss ``mjDSBL_FRICTIONLOSS``. Either leaves every result as it was, bit for bit
+  (tests/test_models.py)."""
+  fluid = mjm.opt.density != 0 or mjm.opt.viscosity != 0 or np.any(mjm.opt.wind != 0)
+  if not (fluid or mjm.nflex or mjm.nplugin or any(np.any(getattr(mjm, f) != 0) for f in _PASSIVE_INPUTS)):
+    mjm.opt.disableflags |= int(mujoco.mjtDisableBit.mjDSBL_SPRING) | int(mujoco.mjtDisableBit.mjDSBL_DAMPER)
+  if not any(np.any(getattr(mjm, f) != 0) for f in _FRICTIONLOSS_INPUTS):
+    mjm.opt.disableflags |= int(mujoco.mjtDisableBit.mjDSBL_FRICTIONLOSS)
 
 
 def floor_geom(mjm: mujoco.MjModel) -> int:
