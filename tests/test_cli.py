@@ -11,8 +11,10 @@ from hydra import compose, initialize_config_dir
 from mcap.reader import NonSeekingReader
 from omegaconf import OmegaConf
 
+from tools.bench import ttf_config
 from warpevo.conf import CONF_DIR
 from warpevo.config import register
+from warpevo.envs import robot_of
 from warpevo.log.reader import read
 from warpevo.tools.train import run
 
@@ -67,9 +69,6 @@ def test_large_population_trains_what_the_ttf_case_measured():
   """BENCHMARKS.md's time to fitness times `tools/bench.py --case ttf --strategy per_behaviour --pairs 512 --lr
   0.1 --sigma 0.1`; the preset must train exactly that setting, but for its step budget (the ttf case stops on
   the clock)."""
-  from tools.bench import ttf_config
-  from warpevo.envs import robot_of
-
   preset = config(["experiment=large_population", "device=cpu"])
   timed = ttf_config("hopper", {"strategy": "per_behaviour", "pairs": 512, "lr": 0.1, "sigma": 0.1}, "cpu")
   # Built in code, the ttf config names no robot: it trains the package's robot of its env's name.
