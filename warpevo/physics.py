@@ -64,10 +64,14 @@ def disable_absent(mjm: mujoco.MjModel) -> None:
   gravity compensation, fluid, flexes or plugins gets ``mjDSBL_SPRING | mjDSBL_DAMPER``; one without
   friction loss ``mjDSBL_FRICTIONLOSS``. Either leaves every result as it was, bit for bit
   (tests/test_models.py)."""
+
+  def uses(fields: tuple[str, ...]) -> bool:
+    return any(np.any(getattr(mjm, f) != 0) for f in fields)
+
   fluid = mjm.opt.density != 0 or mjm.opt.viscosity != 0 or np.any(mjm.opt.wind != 0)
-  if not (fluid or mjm.nflex or mjm.nplugin or any(np.any(getattr(mjm, f) != 0) for f in _PASSIVE_INPUTS)):
+  if not (fluid or mjm.nflex or mjm.nplugin or uses(_PASSIVE_INPUTS)):
     mjm.opt.disableflags |= int(mujoco.mjtDisableBit.mjDSBL_SPRING) | int(mujoco.mjtDisableBit.mjDSBL_DAMPER)
-  if not any(np.any(getattr(mjm, f) != 0) for f in _FRICTIONLOSS_INPUTS):
+  if not uses(_FRICTIONLOSS_INPUTS):
     mjm.opt.disableflags |= int(mujoco.mjtDisableBit.mjDSBL_FRICTIONLOSS)
 
 

@@ -83,7 +83,7 @@ def replay_condition(recs: list[RunRecord], episodes: int, device: str, seed: in
   out = Behaviours(cfg.env.name, spec.classes, [], [], [], episodes)
   for p in range(len(recs)):
     majority, counts, means = [], [], []
-    for b in range(2):
+    for b in range(envs.BEHAVIOURS):
       m = (batch.policy == p) & (batch.behaviour == b)
       c = {name: int(np.sum(classes[m] == name)) for name in spec.classes.names}
       top = max(c, key=lambda k: c[k])
@@ -109,7 +109,7 @@ def tables(results: dict[tuple, Behaviours], label, pairs: list[tuple]) -> list[
   ]
   lines += ["|---|---|---|---|---|---|---|---|"]
   for key, r in results.items():
-    for b in range(2):
+    for b in range(envs.BEHAVIOURS):
       named = r.classes.commanded[b]
       by = {c: sum(m[b] == c for m in r.majority) for c in (*r.classes.names, "mixed")}
       dx, dy = (np.mean([m[b][k] for m in r.means]) for k in ("dx", "dy"))
@@ -125,7 +125,7 @@ def tables(results: dict[tuple, Behaviours], label, pairs: list[tuple]) -> list[
     lines += ["| first | second | command 1 | command 2 | both |", "|---|---|---|---|---|"]
     for a, b in pairs:
       ra, rb = results[a], results[b]
-      counts = [(ra.performing(c), rb.performing(c)) for c in range(2)] + [(ra.performing_both(), rb.performing_both())]
+      counts = [(ra.performing(c), rb.performing(c)) for c in range(envs.BEHAVIOURS)] + [(ra.performing_both(), rb.performing_both())]
       ps = [fisher(x, len(ra.majority), y, len(rb.majority)) for x, y in counts]
       lines.append(f"| {label(a)} | {label(b)} | {' | '.join(f'{p:.3g}' for p in ps)} |")
   return lines
