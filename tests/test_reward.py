@@ -23,7 +23,7 @@ def record(env_name, variant, jump_weight, displacement_weight=1.0):
   """Runs STEPS control steps with termination off; returns the rollout and per-step qpos/ctrl."""
   env_cfg = EnvConfig(name=env_name, max_steps=1000, reward_variant=variant, jump_weight=jump_weight, displacement_weight=displacement_weight)
   env = dataclasses.replace(envs.spec(env_cfg), z_fall=-1e9, pitch_limit=1e9)
-  nin, nout = {"hopper": (17, 3), "ant": (30, 8)}[env_name]
+  nin, nout = {"hopper": (17, 3), "ant": (30, 8), "walker2d": (24, 6)}[env_name]
   net = NetworkSpec.build(NetworkConfig(hidden=envs.builtin_hidden(env_name)), nin, nout)
   r = Rollout(
     env,
@@ -107,6 +107,20 @@ def test_ant_rewards(variant):
   expected = np.einsum("snk,nk->n", terms, W[np.arange(N) % 2])
   np.testing.assert_allclose(r.arrays.returns.numpy(), expected, rtol=1e-3, atol=1e-3)
   assert terms[..., 4].sum() > 0  # the ankles start beyond their limits: the limit term is exercised
+
+
+@pytest.mark.parametrize("variant", ["progress_alive", "progress"])
+def test_walker2d_rewards(variant):
+  r, qpos, _ = record("walker2d", variant, 2.0)
+  x = qpos[..., 0]  # the planar torso's x slide
+  d = np.hypot(TARGET[0] - x, TARGET[1])
+  terms = np.stack([(d[:-1] - d[1:]) / DT, np.ones_like(d[1:])], -1)  # progress, alive
+  np.testing.assert_allclose(r.arrays.term_sums.numpy(), terms.sum(0), rtol=1e-3, atol=2e-3)
+  alive = 1.0 if variant == "progress_alive" else 0.0  # forward: progress (+ 1), backward: −progress (+ 1)
+  np.testing.assert_allclose(r.weights, [[1, alive], [-1, alive]])
+  expected = np.einsum("snk,nk->n", terms, r.weights[np.arange(N) % 2])
+  np.testing.assert_allclose(r.arrays.returns.numpy(), expected, rtol=1e-3, atol=2e-3)
+  assert np.abs(terms[..., 0]).max() > 0.1  # the robots moved
 
 
 def test_unknown_variant():

@@ -10,7 +10,7 @@ TOP_KEYS = "auto_resume, budget_steps, checkpoint_every, device, env, es, experi
 # (program, arguments, the error line after "<program>: error: ")
 CASES: list[tuple[str, list[str], str]] = [
   ("warpevo-train", ["env=walker"], "unknown env 'walker'; valid choices: ant, half_cheetah, hopper, walker2d"),
-  ("warpevo-train", ["env=walker2d", "env.reward_variant=paper"], "unknown env.reward_variant 'paper' for walker2d; valid choices: progress"),
+  ("warpevo-train", ["env=walker2d", "env.reward_variant=paper"], "unknown env.reward_variant 'paper' for walker2d; valid choices: progress_alive, progress"),
   ("warpevo-train", ["env.robot.root=wheel"], "unknown env.robot.root 'wheel'; valid choices: planar, free"),
   ("warpevo-train", ["env.robot.root=free"], "env.robot.root 'free' needs the torso's first joints to be a free joint; valid choices: planar, free"),
   ("warpevo-train", ["env.robot.feet=[toe]"], "env.robot.feet geom 'toe' is not in the model"),
