@@ -280,7 +280,7 @@ def study(
   parts = {
     "physics": control_steps * cost["physics"],
     "policy": control_steps * cost["policy"],
-    "obs_reward_termination": control_steps * (cost["observe"] + cost["reward"] + cost["describe"] + cost["terminate"] + cost["feet_contact"]),
+    "obs_reward_termination": control_steps * (cost["outcome"] + cost["feet_contact"]),
   }
   episodes = (t.episodes - timing0.episodes) / gens
   parts["launch_and_sync"] = episodes - sum(parts.values())

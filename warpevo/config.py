@@ -21,7 +21,7 @@ GROUPS = ("env", "network", "strategy", "es", "experiment")
 @dataclass
 class TermConfig:
   kind: str = MISSING
-  """The term's kind, from the reward kernel's library (warpevo.envs.TERM_KINDS): progress, abs_progress,
+  """The term's kind, from the reward library (warpevo.envs.TERM_KINDS): progress, abs_progress,
   jump, displacement, heading, alive, ctrl_sq or at_limit (warpevo/kernels/reward.py says what each is)."""
   angle_deg: float = 0.0
   """heading terms: the direction rewarded, degrees left of where the torso faces."""

@@ -1,7 +1,7 @@
 """One control step of a rollout's worlds, as Warp launches: ``policy (3 launches) → substeps × mjw.step →
-observe → reward → describe → terminate → feet_contact``, and the reset that starts an episode. Launches
-only, no host sync (but for recording a trajectory), so that a rollout can capture them as a graph; what runs
-them, on which stream, and what is read back is warpevo/rollout.py's."""
+outcome (observation, reward, descriptors, termination) → feet_contact``, and the reset that starts an
+episode. Launches only, no host sync (but for recording a trajectory), so that a rollout can capture them as
+a graph; what runs them, on which stream, and what is read back is warpevo/rollout.py's."""
 
 from __future__ import annotations
 
@@ -10,7 +10,7 @@ from typing import TYPE_CHECKING
 import mujoco_warp as mjw
 import warp as wp
 
-from warpevo.kernels import contacts, descriptors, observation, policy, reset, reward, termination
+from warpevo.kernels import contacts, observation, outcome, policy, reset
 
 from .config import EnvConfig
 from .envs import BEHAVIOUR_VALUE, EnvSpec
@@ -150,10 +150,11 @@ class ControlStep:
     for _ in range(self.substeps):
       mjw.step(self.m, self.d)
 
-  def reward(self) -> None:
+  def outcome(self) -> None:
+    """Observes, rewards, describes and terminates every live world, then clears the feet contacts."""
     L, env = self.layout, self.env
     self._launch(
-      reward.reward,
+      outcome.outcome,
       self.nworld,
       [
         env.root_kind,
@@ -162,35 +163,14 @@ class ControlStep:
         self.target,
         L.dt,
         self.consts.joint_qposadr,
+        self.consts.joint_dofadr,
         self.consts.joint_lower,
         self.consts.joint_upper,
+        BEHAVIOUR_VALUE,
+        *L.obs_bases,
         self.consts.term_kind,
         self.consts.term_angle,
         self.consts.weights,
-        self.d.qpos,
-        self.d.ctrl,
-        self.arrays.behaviour,
-        self.arrays.done,
-        self.arrays.descriptors,
-        self.arrays.track,
-        self.arrays.returns,
-        self.arrays.term_sums,
-      ],
-    )
-
-  def describe(self) -> None:
-    self._launch(
-      descriptors.describe, self.nworld, [self.env.root_kind, self.root_offset, self.d.qpos, self.arrays.feet, self.arrays.done, self.arrays.descriptors]
-    )
-
-  def terminate(self) -> None:
-    env = self.env
-    self._launch(
-      termination.terminate,
-      self.nworld,
-      [
-        env.root_kind,
-        self.root_offset,
         max(env.z_fall, -1.0e30),
         min(env.pitch_limit, 1.0e30),
         self.env_cfg.max_steps,
@@ -198,11 +178,16 @@ class ControlStep:
         self.consts.park_qpos,
         self.consts.foot_fatal,
         self.d.overflow,
-        self.arrays.returns,
-        self.arrays.feet,
+        self.arrays.behaviour,
         self.d.qpos,
         self.d.qvel,
         self.d.ctrl,
+        self.arrays.feet,
+        self.arrays.obs,
+        self.arrays.track,
+        self.arrays.returns,
+        self.arrays.term_sums,
+        self.arrays.descriptors,
         self.arrays.lengths,
         self.arrays.reasons,
         self.arrays.done,
@@ -211,7 +196,7 @@ class ControlStep:
     )
 
   def feet_contact(self) -> None:
-    self.arrays.feet.zero_()
+    """Marks the feet on the floor (into the rows the outcome cleared)."""
     self._launch(
       contacts.feet_contact,
       self.d.naconmax,
@@ -223,10 +208,7 @@ class ControlStep:
     return {
       "policy": self.policy,
       "physics": self.physics,
-      "observe": self.observe,
-      "reward": self.reward,
-      "describe": self.describe,
-      "terminate": self.terminate,
+      "outcome": self.outcome,
       "feet_contact": self.feet_contact,
     }
 
@@ -239,10 +221,7 @@ class ControlStep:
     if trajectory is not None:
       trajectory.ctrl.append(self.d.ctrl.numpy().copy())
     self.physics()
-    self.observe()
-    self.reward()
-    self.describe()
-    if trajectory is not None:  # the state the reward saw, before a finished world is parked
+    if trajectory is not None:  # the state the reward sees, before a finished world is parked
       trajectory.qpos.append(self.d.qpos.numpy().copy())
-    self.terminate()
+    self.outcome()
     self.feet_contact()

@@ -3,7 +3,7 @@
 A robot is data: an MJCF and a YAML. ``warpevo/conf/env/NAME.yaml`` (or a file of the user's own on Hydra's
 search path) sets ``env.robot`` (``warpevo.config.RobotConfig``): its root joint, torso and feet, when an
 episode ends, what it observes and, per reward variant and behaviour, the weights of reward terms drawn from
-the library the reward kernel computes (``TERM_KINDS``; docs/architecture.md, "Add a robot"). ``spec`` turns
+the library the reward computes (``TERM_KINDS``; docs/architecture.md, "Add a robot"). ``spec`` turns
 that into ``EnvSpec``, the numbers the host code and the kernels read; ``warpevo.envs.layout`` reads the rest
 off the compiled model. The study's Hopper and Ant (docs/protocol.md) are two such pairs.
 """
@@ -25,9 +25,9 @@ ROOTS = ("planar", "free")
 """Root joints, a root's code its index (warpevo.kernels.torso): planar = slide x, slide z, hinge y (the
 Hopper); free = a free joint (the Ant)."""
 TERM_KINDS = ("progress", "abs_progress", "jump", "displacement", "heading", "alive", "ctrl_sq", "at_limit")
-"""The reward terms the reward kernel computes, a kind's code its index (warpevo/kernels/reward.py says what each is)."""
+"""The reward terms the reward computes, a kind's code its index (warpevo/kernels/reward.py says what each is)."""
 MAX_TERMS = 16
-"""Reward terms a robot may name at most (the reward kernel's local vector)."""
+"""Reward terms a robot may name at most (the reward function's local vector)."""
 OBSERVATION_BLOCKS = ("torso", "joints", "feet")
 """What an observation may hold, in the order a robot lists them; the two behaviour inputs always come last."""
 CLASS_RULES = {
@@ -70,7 +70,7 @@ class EnvSpec:
   pitch_limit: float  # ... or when |pitch| >= pitch_limit (inf: never)
   target: tuple[float, float]
   observation: tuple[str, ...]  # OBSERVATION_BLOCKS, in observation order
-  terms: tuple[str, ...]  # reward terms' names, in the order the reward kernel computes them
+  terms: tuple[str, ...]  # reward terms' names, in the order the reward computes them
   term_kinds: tuple[int, ...]  # index into TERM_KINDS, per term
   term_angles: tuple[float, ...]  # heading terms: the direction rewarded (radians)
   weight_table: tuple[tuple[tuple[float, bool], ...], ...]  # (BEHAVIOURS, terms): (value, divided by dt)

@@ -48,7 +48,7 @@ def start_descriptors(pos: wp.vec3, w: int, descriptor_out: wp.array2d(dtype=flo
   descriptor_out[w, GROUNDED] = 1.0
 
 
-@wp.kernel
+@wp.func
 def describe(
   # Model:
   root_kind: int,
@@ -57,15 +57,12 @@ def describe(
   qpos_in: wp.array2d(dtype=float),
   # In:
   feet_contact_in: wp.array2d(dtype=float),
-  done_in: wp.array(dtype=int),
+  w: int,
   # Out:
   descriptor_out: wp.array2d(dtype=float),
 ):
   """One live step of world w, on the state after the physics (before termination parks a finished world);
   feet_contact_in (nworld, nfeet) is the contact set the step's observation saw."""
-  w = wp.tid()
-  if done_in[w] != 0:
-    return
   pos = torso_pos(root_kind, root_offset, qpos_in, w)
   rpy = torso_rpy(root_kind, qpos_in, w)
   dx = pos[0] - descriptor_out[w, LAST_X]

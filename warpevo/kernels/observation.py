@@ -16,8 +16,8 @@ OBS_CLIP = wp.constant(5.0)
 TORSO_OBS = wp.constant(envs.TORSO_OBS)
 
 
-@wp.kernel
-def observe(
+@wp.func
+def observe_world(
   # Model:
   root_kind: int,
   root_offset: wp.vec3,
@@ -38,15 +38,13 @@ def observe(
   # In:
   feet_contact_in: wp.array2d(dtype=float),
   behaviour_in: wp.array(dtype=int),
-  done_in: wp.array(dtype=int),
+  w: int,
   # Out:
   obs_out: wp.array2d(dtype=float),
 ):
-  """obs_out: raw observation (nworld, nobs); behaviour_in: 0 or 1 per world (nworld,); the bases: where
-  each block starts in obs_out (EnvLayout.obs_bases), −1 for a block the robot does not observe."""
-  w = wp.tid()
-  if done_in[w] != 0:
-    return
+  """World w's raw observation into obs_out (nworld, nobs); behaviour_in: 0 or 1 per world (nworld,); the
+  bases: where each block starts in obs_out (EnvLayout.obs_bases), −1 for a block the robot does not
+  observe."""
   if torso_base >= 0:
     pos = torso_pos(root_kind, root_offset, qpos_in, w)
     rpy = torso_rpy(root_kind, qpos_in, w)
@@ -80,3 +78,57 @@ def observe(
   b = behaviour_in[w]
   obs_out[w, behaviour_base] = wp.where(b == 0, behaviour_value, 0.0)
   obs_out[w, behaviour_base + 1] = wp.where(b == 1, behaviour_value, 0.0)
+
+
+@wp.kernel
+def observe(
+  # Model:
+  root_kind: int,
+  root_offset: wp.vec3,
+  z_initial: float,
+  target: wp.vec2,
+  joint_qposadr: wp.array(dtype=int),
+  joint_dofadr: wp.array(dtype=int),
+  joint_lower: wp.array(dtype=float),
+  joint_upper: wp.array(dtype=float),
+  behaviour_value: float,
+  torso_base: int,
+  joints_base: int,
+  feet_base: int,
+  behaviour_base: int,
+  # Data in:
+  qpos_in: wp.array2d(dtype=float),
+  qvel_in: wp.array2d(dtype=float),
+  # In:
+  feet_contact_in: wp.array2d(dtype=float),
+  behaviour_in: wp.array(dtype=int),
+  done_in: wp.array(dtype=int),
+  # Out:
+  obs_out: wp.array2d(dtype=float),
+):
+  """observe_world for every world not done (the first observation of an episode; after a physics step the
+  outcome kernel observes)."""
+  w = wp.tid()
+  if done_in[w] != 0:
+    return
+  observe_world(
+    root_kind,
+    root_offset,
+    z_initial,
+    target,
+    joint_qposadr,
+    joint_dofadr,
+    joint_lower,
+    joint_upper,
+    behaviour_value,
+    torso_base,
+    joints_base,
+    feet_base,
+    behaviour_base,
+    qpos_in,
+    qvel_in,
+    feet_contact_in,
+    behaviour_in,
+    w,
+    obs_out,
+  )

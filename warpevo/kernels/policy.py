@@ -15,7 +15,7 @@ replication), and the raw observation added to the normaliser's sums; ``hidden_l
 (standard, ``ngated == 0``) or, neuro-regulated, a_k = tanh(n_k)·logistic(n_{k+nhidden/2}) for k < ngated
 and 0 otherwise, ngated read per group (so networks of one shape, standard or gated in either split, share
 a batch); ``output_layer`` y = W2·a + b2 plus optional Gaussian action noise, clipped to ±1 (the actuators'
-ctrl range) — a non-finite output is passed on as it is, for the termination kernel to catch.
+ctrl range) — a non-finite output is passed on as it is, for the termination to catch.
 """
 
 import warp as wp

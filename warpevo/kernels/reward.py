@@ -80,7 +80,7 @@ def at_limit(
   return n
 
 
-@wp.kernel
+@wp.func
 def reward(
   # Model:
   root_kind: int,
@@ -99,21 +99,17 @@ def reward(
   ctrl_in: wp.array2d(dtype=float),
   # In:
   behaviour_in: wp.array(dtype=int),
-  done_in: wp.array(dtype=int),
   descriptor_in: wp.array2d(dtype=float),
-  # Data out:
-  track_out: wp.array(dtype=wp.vec4),
+  w: int,
   # Out:
+  track_out: wp.array(dtype=wp.vec4),
   return_out: wp.array(dtype=float),
   term_sum_out: wp.array2d(dtype=float),
 ):
-  """term_kind, term_angle (nterm,); weights (nbehaviour, nterm); descriptor_in (nworld, NDESC) holds the
-  episode's start; track_out (nworld,) holds (x, y, h, d) of the previous step; return_out (nworld,) and
-  term_sum_out (nworld, nterm) accumulate. A non-finite reward is not accumulated (the termination kernel
-  ends that episode as non-finite)."""
-  w = wp.tid()
-  if done_in[w] != 0:
-    return
+  """World w's reward for the step: term_kind, term_angle (nterm,); weights (nbehaviour, nterm);
+  descriptor_in (nworld, NDESC) holds the episode's start; track_out (nworld,) holds (x, y, h, d) of the
+  previous step; return_out (nworld,) and term_sum_out (nworld, nterm) accumulate. A non-finite reward is
+  not accumulated (termination ends that episode as non-finite)."""
   old = track_out[w]
   pos = torso_pos(root_kind, root_offset, qpos_in, w)
   now = track_state(pos, z_initial, target)

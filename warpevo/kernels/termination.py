@@ -21,7 +21,7 @@ NONFINITE = wp.constant(REASONS.index("nonfinite"))
 OVERFLOW = wp.constant(REASONS.index("overflow"))
 
 
-@wp.kernel
+@wp.func
 def terminate(
   # Model:
   root_kind: int,
@@ -37,6 +37,7 @@ def terminate(
   # In:
   return_in: wp.array(dtype=float),
   feet_contact_in: wp.array2d(dtype=float),
+  w: int,
   # Data out:
   qpos_out: wp.array2d(dtype=float),
   qvel_out: wp.array2d(dtype=float),
@@ -47,11 +48,8 @@ def terminate(
   done_out: wp.array(dtype=int),
   episode_overflow_out: wp.array(dtype=int),
 ):
-  """foot_fatal (nfeet,): 1 where a foot's floor contact is a fall; length_out (nworld,) counts live control
-  steps."""
-  w = wp.tid()
-  if done_out[w] != 0:
-    return
+  """World w's live step counted, its episode ended if it must: foot_fatal (nfeet,): 1 where a foot's floor
+  contact is a fall; length_out (nworld,) counts live control steps."""
   length = length_out[w] + 1
   length_out[w] = length
   finite = wp.isfinite(return_in[w])
