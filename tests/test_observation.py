@@ -17,6 +17,7 @@ RANGE_FOOT = (math.radians(-45), math.radians(45))
 
 
 def observe(r, qpos, qvel, feet, behaviour):
+  """The observation of a posed state: a control step's outcome observes it before anything else."""
   n = r.nworld
   r.d.qpos.assign(np.tile(np.asarray(qpos, np.float32), (n, 1)))
   r.d.qvel.assign(np.tile(np.asarray(qvel, np.float32), (n, 1)))
@@ -24,7 +25,7 @@ def observe(r, qpos, qvel, feet, behaviour):
   r.arrays.behaviour.assign(np.full(n, behaviour, np.int32))
   r.arrays.done.zero_()
   with wp.ScopedDevice(r.device):
-    r.step.observe()
+    r.step.outcome()
   return r.arrays.obs.numpy()[0]
 
 

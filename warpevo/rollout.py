@@ -132,7 +132,6 @@ class DeviceArrays:
   episode_overflow: wp.array = _array(("nworld",), wp.int32, "d.overflow as the episode ended")
   done: wp.array = _array(("nworld",), wp.int32)
   reset_mask: wp.array = _array(("nworld",), wp.int32)
-  skip: wp.array = _array(("nworld",), wp.int32)
   obs_sum: wp.array = _array(("nworld", "nobs"), wp.float64, "the episode's Σ obs, for the normaliser")
   obs_sumsq: wp.array = _array(("nworld", "nobs"), wp.float64)
   obs_count: wp.array = _array(("nworld",), wp.int32)

@@ -10,7 +10,7 @@ from typing import TYPE_CHECKING
 import mujoco_warp as mjw
 import warp as wp
 
-from warpevo.kernels import contacts, observation, outcome, policy, reset
+from warpevo.kernels import contacts, outcome, policy, reset
 
 from .config import EnvConfig
 from .envs import BEHAVIOUR_VALUE, EnvSpec
@@ -54,7 +54,7 @@ class ControlStep:
 
   def reset(self) -> None:
     """Starts an episode in the worlds marked in arrays.reset_mask (MJWarp's reset, the robot's initial
-    state, the episode's sums zeroed) and observes them."""
+    state, the episode's sums zeroed, its first observation)."""
     L, env = self.layout, self.env
     mjw.reset_data(self.m, self.d, reset=self.arrays.reset_mask)
     self._launch(
@@ -69,14 +69,19 @@ class ControlStep:
         self.consts.qpos0,
         self.consts.joint_qposadr,
         self.consts.park_qpos,
+        self.consts.joint_dofadr,
+        self.consts.joint_lower,
+        self.consts.joint_upper,
+        BEHAVIOUR_VALUE,
+        *L.obs_bases,
         self.arrays.reset_mask,
         self.arrays.reset_seed,
         self.arrays.active,
+        self.arrays.behaviour,
         self.d.qpos,
         self.d.qvel,
         self.arrays.track,
         self.arrays.done,
-        self.arrays.skip,
         self.arrays.returns,
         self.arrays.term_sums,
         self.arrays.lengths,
@@ -87,32 +92,6 @@ class ControlStep:
         self.arrays.obs_sum,
         self.arrays.obs_sumsq,
         self.arrays.obs_count,
-      ],
-    )
-    self.observe(self.arrays.skip)
-
-  def observe(self, skip: wp.array | None = None) -> None:
-    """Observes every world not done (or, after a reset, not marked in skip)."""
-    L, env = self.layout, self.env
-    self._launch(
-      observation.observe,
-      self.nworld,
-      [
-        env.root_kind,
-        self.root_offset,
-        L.z_initial,
-        self.target,
-        self.consts.joint_qposadr,
-        self.consts.joint_dofadr,
-        self.consts.joint_lower,
-        self.consts.joint_upper,
-        BEHAVIOUR_VALUE,
-        *L.obs_bases,
-        self.d.qpos,
-        self.d.qvel,
-        self.arrays.feet,
-        self.arrays.behaviour,
-        self.arrays.done if skip is None else skip,
         self.arrays.obs,
       ],
     )

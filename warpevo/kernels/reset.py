@@ -3,13 +3,14 @@
 Only the worlds with ``reset_in[w] != 0`` start a new episode (their accumulators cleared); the others run
 on untouched, so replications can start their generations at different times in one batch. An inactive
 world (``active_in[w] == 0``) starts finished and parked: a batch masks the worlds it has no episode for at
-the cost of their (contact-free) physics only. ``skip_out`` marks the worlds the first observation must not
-touch (not reset, or parked).
+the cost of their (contact-free) physics only. A world that starts an episode is observed at once: its
+first observation, which the policy reads before the first physics step.
 """
 
 import warp as wp
 
 from .descriptors import start_descriptors
+from .observation import observe_world
 from .reward import track_state
 from .torso import torso_pos
 
@@ -25,17 +26,26 @@ def reset_worlds(
   qpos0: wp.array(dtype=float),
   joint_qposadr: wp.array(dtype=int),
   park_qpos: wp.array(dtype=float),
+  # Model, observation:
+  joint_dofadr: wp.array(dtype=int),
+  joint_lower: wp.array(dtype=float),
+  joint_upper: wp.array(dtype=float),
+  behaviour_value: float,
+  torso_base: int,
+  joints_base: int,
+  feet_base: int,
+  behaviour_base: int,
   # In:
   reset_in: wp.array(dtype=int),
   reset_seed_in: wp.array(dtype=int),
   active_in: wp.array(dtype=int),
+  behaviour_in: wp.array(dtype=int),
   # Data out:
   qpos_out: wp.array2d(dtype=float),
   qvel_out: wp.array2d(dtype=float),
   # Out:
   track_out: wp.array(dtype=wp.vec4),
   done_out: wp.array(dtype=int),
-  skip_out: wp.array(dtype=int),
   returns_out: wp.array(dtype=float),
   term_sums_out: wp.array2d(dtype=float),
   length_out: wp.array(dtype=int),
@@ -46,14 +56,13 @@ def reset_worlds(
   obs_sum_out: wp.array2d(dtype=wp.float64),
   obs_sumsq_out: wp.array2d(dtype=wp.float64),
   obs_count_out: wp.array(dtype=int),
+  obs_out: wp.array2d(dtype=float),
 ):
   """The draw for world w depends on reset_seed_in[w] alone, so the host fixes (seed, world, episode)."""
   w = wp.tid()
   if reset_in[w] == 0:
-    skip_out[w] = 1
     return
   done_out[w] = 0
-  skip_out[w] = 0
   returns_out[w] = 0.0
   length_out[w] = 0
   reason_out[w] = 0
@@ -72,7 +81,6 @@ def reset_worlds(
     for i in range(qpos_out.shape[1]):
       qpos_out[w, i] = park_qpos[i]
     done_out[w] = 1
-    skip_out[w] = 1
     return
   rng = wp.rand_init(reset_seed_in[w])
   for i in range(qpos_out.shape[1]):
@@ -82,3 +90,24 @@ def reset_worlds(
   pos = torso_pos(root_kind, root_offset, qpos_out, w)
   track_out[w] = track_state(pos, z_initial, target)
   start_descriptors(pos, w, descriptor_out)
+  observe_world(
+    root_kind,
+    root_offset,
+    z_initial,
+    target,
+    joint_qposadr,
+    joint_dofadr,
+    joint_lower,
+    joint_upper,
+    behaviour_value,
+    torso_base,
+    joints_base,
+    feet_base,
+    behaviour_base,
+    qpos_out,
+    qvel_out,
+    feet_contact_out,
+    behaviour_in,
+    w,
+    obs_out,
+  )
