@@ -20,10 +20,12 @@ TARGET = np.array([1000.0, 0.0])
 
 
 def record(env_name, variant, jump_weight, displacement_weight=1.0):
-  """Runs STEPS control steps with termination off; returns the rollout and per-step qpos/ctrl."""
+  """Runs STEPS control steps with termination off (no fall of any kind); returns the rollout and per-step
+  qpos/ctrl."""
   env_cfg = EnvConfig(name=env_name, max_steps=1000, reward_variant=variant, jump_weight=jump_weight, displacement_weight=displacement_weight)
-  env = dataclasses.replace(envs.spec(env_cfg), z_fall=-1e9, pitch_limit=1e9)
-  nin, nout = {"hopper": (17, 3), "ant": (30, 8), "walker2d": (24, 6)}[env_name]
+  spec = envs.spec(env_cfg)
+  env = dataclasses.replace(spec, z_fall=-1e9, pitch_limit=1e9, fatal=(False,) * len(spec.fatal))
+  nin, nout = {"hopper": (17, 3), "ant": (30, 8), "walker2d": (24, 6), "half_cheetah": (28, 6)}[env_name]
   net = NetworkSpec.build(NetworkConfig(hidden=envs.builtin_hidden(env_name)), nin, nout)
   r = Rollout(
     env,
@@ -109,9 +111,9 @@ def test_ant_rewards(variant):
   assert terms[..., 4].sum() > 0  # the ankles start beyond their limits: the limit term is exercised
 
 
-@pytest.mark.parametrize("variant", ["progress_alive", "progress"])
-def test_walker2d_rewards(variant):
-  r, qpos, _ = record("walker2d", variant, 2.0)
+@pytest.mark.parametrize("robot,variant", [("walker2d", "progress_alive"), ("walker2d", "progress"), ("half_cheetah", "progress_alive")])
+def test_forward_backward_rewards(robot, variant):
+  r, qpos, _ = record(robot, variant, 2.0)
   x = qpos[..., 0]  # the planar torso's x slide
   d = np.hypot(TARGET[0] - x, TARGET[1])
   terms = np.stack([(d[:-1] - d[1:]) / DT, np.ones_like(d[1:])], -1)  # progress, alive

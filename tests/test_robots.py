@@ -89,7 +89,7 @@ def _logged(out: Path) -> tuple[dict, dict]:
   return rec.run, rec.generations[-1]
 
 
-@pytest.mark.parametrize("robot,nobs,terms", [("walker2d", 8 + 12 + 2 + 2, ["progress", "alive"]), ("half_cheetah", 8 + 12 + 6 + 2, ["progress"])])
+@pytest.mark.parametrize("robot,nobs,terms", [("walker2d", 8 + 12 + 2 + 2, ["progress", "alive"]), ("half_cheetah", 8 + 12 + 6 + 2, ["progress", "alive"])])
 def test_new_robots_train(robot, nobs, terms, tmp_path):
   summaries = warpevo.train([f"env={robot}", *TINY], str(tmp_path))
   assert summaries[0]["generations"] == 2

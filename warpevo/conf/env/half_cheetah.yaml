@@ -14,10 +14,14 @@ env:
     pitch_limit: 1.0
     terms:
       progress: {kind: progress}
+      alive: {kind: alive}
     rewards:
       progress:
         - {progress: 1}
         - {progress: -1}
+      progress_alive:  # pybullet's alive bonus beside the progress: 1 a live step (the Walker2d's default)
+        - {progress: 1, alive: 1}
+        - {progress: -1, alive: 1}
     classes:
       rule: axis
       commanded: [forward, backward]
