@@ -52,13 +52,13 @@ from __future__ import annotations
 import argparse
 import contextlib
 import dataclasses
+import functools
 import itertools
 import json
 import time
-from collections.abc import Callable, Iterable
+from collections.abc import Iterable
 from typing import Any
 
-import mujoco_warp as mjw
 import numpy as np
 import warp as wp
 from scipy import stats
@@ -84,7 +84,7 @@ from warpevo.es import ALGORITHMS
 from warpevo.kernels.noop import noop
 from warpevo.policies import PolicyEpisodes, best_policies
 from warpevo.rollout import Rollout, Timing
-from warpevo.step import OVERFLOW_MASK, ControlStep
+from warpevo.step import OVERFLOW_MASK
 from warpevo.strategies import STRATEGIES
 from warpevo.trainer import Runner, Trainer
 
@@ -357,24 +357,10 @@ def streams_overlap(env_name: str, nworld: int, k: int, device: str, chunks: int
   emit(case, "throughput_gain", k * alone / together)
 
 
-class SolverCounting(ControlStep):
-  """A rollout's control step that, while ``loops`` is a list (and launched eagerly), appends after every
-  substep the most solver iterations any world took: MJWarp's solver loop runs until the last world converges
-  or the cap. ``read`` is the rollout's (Rollout.read: on its own stream)."""
-
-  loops: list[int] | None = None
-
-  def __init__(self, step: ControlStep, read: Callable[..., list[np.ndarray]]):
-    self.__dict__.update(vars(step))  # the same model, data and arrays: the rollout's own step, counting
-    self.read = read
-
-  def physics(self) -> None:
-    if self.loops is None:
-      super().physics()
-      return
-    for _ in range(self.substeps):
-      mjw.step(self.m, self.d)
-      self.loops.append(int(self.read(self.d.solver_niter)[0].max()))
+def _append_solver_loop(r: Rollout, loops: list[int]) -> None:
+  """Appends the most solver iterations any world took in r's last substep: MJWarp's solver loop runs until
+  the last world converges or the cap."""
+  loops.append(int(r.read(r.d.solver_niter)[0].max()))
 
 
 def solver(run_dir: str, iterations: list[int], episodes: int, device: str, seed: int = 0, ls_iterations: list[int] | None = None) -> None:
@@ -391,12 +377,12 @@ def solver(run_dir: str, iterations: list[int], episodes: int, device: str, seed
     case = f"solver.{cfg.env.name}.it{cap}" + ("" if ls_cap == cfg.physics.ls_iterations else f".ls{ls_cap}")
     physics_cfg = dataclasses.replace(cfg.physics, iterations=cap, ls_iterations=ls_cap)
     r = Rollout(env, cfg.env, physics_cfg, net, n, device, cfg.rollout, ngroup=batch.npolicy)
-    r.step = counting = SolverCounting(r.step, r.read)
-    counting.loops, r.use_graph = [], False  # one eager pass counts the launches and the solver loop's iterations
+    loops: list[int] = []  # one eager pass counts the launches and the solver loop's iterations
+    r.step.after_substep, r.use_graph = functools.partial(_append_solver_loop, r, loops), False
     with counted_launches() as launches:
       r.evaluate(*batch.args, action_noise=cfg.network.action_noise)
-    loops, control_steps = counting.loops, r.timing.control_steps
-    counting.loops, r.use_graph = None, cfg.rollout.graph
+    control_steps = r.timing.control_steps
+    r.step.after_substep, r.use_graph = None, cfg.rollout.graph
     r.evaluate(*batch.args, action_noise=cfg.network.action_noise)  # captures
     r.timing = Timing()
     t0 = time.perf_counter()
@@ -405,7 +391,7 @@ def solver(run_dir: str, iterations: list[int], episodes: int, device: str, seed
     emit(case, "solver_loop_iterations_per_substep", float(np.mean(loops)))
     emit(case, "launches_per_control_step", launches[0] / control_steps)
     emit(case, "ms_per_control_step", 1e3 * sec / r.timing.control_steps)
-    for b in range(2):
+    for b in range(envs.BEHAVIOURS):
       emit(case, f"return_behaviour{b + 1}", float(res.returns[behaviour == b].mean()))
     emit(case, "failed_episodes", int(res.failed.sum()))
     emit(case, "ls_limit_fraction", float(res.ls_limit.mean()))
@@ -415,7 +401,7 @@ def solver(run_dir: str, iterations: list[int], episodes: int, device: str, seed
     # Paired over the same initial conditions; a chaotic system makes single episodes diverge, so the
     # question is whether the returns shift on the whole and per policy and behaviour.
     diff = res.returns - baseline
-    cells = [diff[(policy == p) & (behaviour == b)].mean() for p in range(batch.npolicy) for b in range(2)]
+    cells = [diff[(policy == p) & (behaviour == b)].mean() for p in range(batch.npolicy) for b in range(envs.BEHAVIOURS)]
     emit(case, "mean_return_diff", float(diff.mean()))
     emit(case, "max_abs_cell_diff", float(np.max(np.abs(cells))))
     emit(case, "wilcoxon_p", float(stats.wilcoxon(res.returns, baseline).pvalue) if np.any(diff != 0) else 1.0)

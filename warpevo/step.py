@@ -5,6 +5,7 @@ a graph; what runs them, on which stream, and what is read back is warpevo/rollo
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from typing import TYPE_CHECKING
 
 import mujoco_warp as mjw
@@ -45,6 +46,9 @@ class ControlStep:
     self.m, self.d, self.arrays, self.consts, self.device = m, d, arrays, consts, device
     self.nworld = d.nworld
     self.noise_std = 0.0  # the action noise's std, baked into the launches (and a captured graph)
+    # Called after every substep when set; only while launching eagerly (a host read cannot be captured):
+    # tools/bench.py's solver case reads the solver's iterations there.
+    self.after_substep: Callable[[], None] | None = None
     # The kernels' constant vector arguments, built once rather than at every launch.
     self.root_offset = wp.vec3(*layout.root_offset)
     self.target = wp.vec2(*env.target)
@@ -128,6 +132,8 @@ class ControlStep:
   def physics(self) -> None:
     for _ in range(self.substeps):
       mjw.step(self.m, self.d)
+      if self.after_substep is not None:
+        self.after_substep()
 
   def outcome(self) -> None:
     """Observes, rewards, describes and terminates every live world, then clears the feet contacts."""
