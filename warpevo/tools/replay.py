@@ -17,6 +17,7 @@ import json
 import os
 import sys
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 os.environ.setdefault("MUJOCO_GL", "egl")  # read when mujoco is first imported: before warpevo's imports
 
@@ -24,6 +25,11 @@ import numpy as np
 
 from warpevo.log.reader import RunRecord, read
 from warpevo.policies import best_policy
+
+if TYPE_CHECKING:
+  from warpevo.config import Config
+  from warpevo.envs import EnvSpec
+  from warpevo.network import NetworkSpec
 
 FRAMES = 8  # filmstrip frames
 
@@ -71,6 +77,34 @@ def heatmap(usage: dict, path: Path) -> None:
   plt.close(fig)
 
 
+def _episodes(seed: int, cfg: Config, env: EnvSpec, net: NetworkSpec, policy: tuple, post: int, episodes: int, device: str) -> tuple:
+  """The run's best policy replayed: its post-evaluation's episodes (the run's own seeds), then more up to
+  `episodes` per behaviour; returns the rollout, its result, the trajectory and each world's behaviour."""
+  from warpevo.envs import BEHAVIOURS
+  from warpevo.replication import post_seeds
+  from warpevo.rollout import Rollout, Trajectory
+
+  theta, mean, std, _ = policy
+  extra = max(episodes - post // BEHAVIOURS, 0) * BEHAVIOURS  # the post-evaluation alternates the behaviours
+  n = post + extra
+  r = Rollout(env, cfg.env, cfg.physics, net, n, device, cfg.rollout)
+  reset_seed, noise_seed = post_seeds(seed, post)
+  rng = np.random.default_rng(seed + 7)
+  behaviour = np.concatenate([np.arange(post) % BEHAVIOURS, np.arange(extra) % BEHAVIOURS])
+  traj = Trajectory()
+  res = r.evaluate(
+    np.tile(theta, (n, 1)),
+    behaviour,
+    np.concatenate([reset_seed, rng.integers(2**31 - 1, size=extra)]),
+    np.concatenate([noise_seed, rng.integers(2**31 - 1, size=extra)]),
+    norm_mean=mean[None],
+    norm_std=std[None],
+    action_noise=cfg.network.action_noise,
+    trajectory=traj,
+  )
+  return r, res, traj, behaviour
+
+
 def replay(run: str | RunRecord, out: str | None, device: str, episodes: int, draw: bool) -> dict:
   """Replays `run` (a log's path, or a record: a dataset's) for `episodes` episodes per behaviour on `device`;
   the result printed by main and written to ``replay.json`` in `out`, with the figures if `draw`."""
@@ -78,8 +112,6 @@ def replay(run: str | RunRecord, out: str | None, device: str, episodes: int, dr
   from warpevo.config import from_dict
   from warpevo.envs import BEHAVIOURS
   from warpevo.envs.layout import policy_network
-  from warpevo.replication import post_seeds
-  from warpevo.rollout import Rollout, Trajectory
 
   rec = read(run) if isinstance(run, str) else run
   path = rec.path
@@ -93,25 +125,9 @@ def replay(run: str | RunRecord, out: str | None, device: str, episodes: int, dr
   env = envs.spec(cfg.env)
   net = policy_network(env, cfg.physics, cfg.network)
   post = cfg.strategy.post_episodes
-  extra = max(episodes - post // BEHAVIOURS, 0) * BEHAVIOURS  # the post-evaluation alternates the behaviours
-  n = post + extra
-  r = Rollout(env, cfg.env, cfg.physics, net, n, device, cfg.rollout)
-  reset_seed, noise_seed = post_seeds(rec.run["seed"], post)
-  rng = np.random.default_rng(rec.run["seed"] + 7)
-  behaviour = np.concatenate([np.arange(post) % BEHAVIOURS, np.arange(extra) % BEHAVIOURS])
-  traj = Trajectory()
-  res = r.evaluate(
-    np.tile(theta, (n, 1)),
-    behaviour,
-    np.concatenate([reset_seed, rng.integers(2**31 - 1, size=extra)]),
-    np.concatenate([noise_seed, rng.integers(2**31 - 1, size=extra)]),
-    norm_mean=mean[None],
-    norm_std=std[None],
-    action_noise=cfg.network.action_noise,
-    trajectory=traj,
-  )
+  r, res, traj, behaviour = _episodes(rec.run["seed"], cfg, env, net, policy, post, episodes, device)
   m = analysis.behaviour_matrix(res.term_sums, behaviour, r.weights)
-  obs = [np.concatenate([traj.world(w)["obs"] for w in range(n) if behaviour[w] == b]) for b in range(BEHAVIOURS)]
+  obs = [np.concatenate([traj.world(w)["obs"] for w in np.flatnonzero(behaviour == b)]) for b in range(BEHAVIOURS)]
   usage = analysis.unit_usage(net, theta, mean, std, obs)
   described = descriptors.describe(res.descriptors, res.lengths, res.reasons)
   result = {

@@ -278,7 +278,7 @@ def markdown(
   return "\n".join(lines) + "\n"
 
 
-def main(argv: list[str] | None = None) -> int:
+def _parser() -> argparse.ArgumentParser:
   p = argparse.ArgumentParser(prog="warpevo-report", description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
   p.add_argument("dirs", nargs="+", help="run dirs, multirun dirs or MCAP files")
   p.add_argument("--out", help="output directory (default: DIR/report of the first DIR)")
@@ -296,24 +296,30 @@ def main(argv: list[str] | None = None) -> int:
     metavar="X",
     help="count the replications whose return per behaviour stays below each X (e.g. 70: the Hopper's quick fall; 300: any fall), Fisher's exact p",
   )
-  a = p.parse_args(argv)
+  return p
+
+
+def _bad_arguments(a: argparse.Namespace) -> str | None:
+  """What is wrong with the parsed arguments a, or None."""
   if a.window < 1:
-    print(f"warpevo-report: error: --window={a.window} must be >= 1", file=sys.stderr)
-    return 2
+    return f"--window={a.window} must be >= 1"
   if a.steps is not None and a.steps < 1:
-    print(f"warpevo-report: error: --steps={a.steps} must be >= 1", file=sys.stderr)
-    return 2
+    return f"--steps={a.steps} must be >= 1"
   if a.episodes < 1:
-    print(f"warpevo-report: error: --episodes={a.episodes} must be >= 1", file=sys.stderr)
-    return 2
+    return f"--episodes={a.episodes} must be >= 1"
   if a.steps is not None and (a.best or a.behaviours):
-    print(
-      "warpevo-report: error: --best and --behaviours replay the latest best policies, --steps compares at an earlier point: use one of them", file=sys.stderr
-    )
-    return 2
+    return "--best and --behaviours replay the latest best policies, --steps compares at an earlier point: use one of them"
   missing = [d for d in a.dirs if not os.path.exists(d)]
   if missing:
-    print(f"warpevo-report: error: no such file or directory: {missing[0]!r}", file=sys.stderr)
+    return f"no such file or directory: {missing[0]!r}"
+  return None
+
+
+def main(argv: list[str] | None = None) -> int:
+  a = _parser().parse_args(argv)
+  bad = _bad_arguments(a)
+  if bad is not None:
+    print(f"warpevo-report: error: {bad}", file=sys.stderr)
     return 2
   try:
     (groups, stored), short = collect(a.dirs), []
