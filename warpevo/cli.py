@@ -81,18 +81,33 @@ def check_overrides(args: list[str]):
   from hydra.core.global_hydra import GlobalHydra
   from hydra.core.override_parser.overrides_parser import OverridesParser
 
-  from .config import Config, register, to_config, validate
-  from .device import resolve
+  from .config import register, to_config
 
   try:
     overrides = OverridesParser.create().parse_overrides([a for a in args if not a.startswith("-")])
   except Exception as e:  # Hydra's grammar errors
     raise UsageError(_first_line(e)) from None
-  keys = _schema_keys(Config)
-  cases: list[tuple[str, list[str]]] = []
   search = [o for o in overrides if o.key_or_group == "hydra.searchpath"]  # a user's own groups (robots)
   searched = [o.input_line or "" for o in search]
   dirs = search_dirs(list(search[-1].value())) if search else []  # type: ignore[arg-type]
+  cases = _named(overrides, dirs)
+  first = [f"{line.split('=', 1)[0]}={values[0]}" for line, values in cases]
+  register()
+  GlobalHydra.instance().clear()
+  with initialize_config_dir(config_dir=CONF_DIR, version_base="1.3"):
+    _composed(cases, searched, dirs, [o.input_line or "" for o in overrides])
+    cfg = located(to_config(compose("config", searched + first)), dirs)
+  GlobalHydra.instance().clear()
+  return cfg
+
+
+def _named(overrides: list, dirs: list[str]) -> list[tuple[str, list[str]]]:
+  """Each override's command-line text and values, once its group choices and key are known to exist
+  (UsageError otherwise); Hydra's own settings are left to Hydra."""
+  from .config import Config
+
+  keys = _schema_keys(Config)
+  cases: list[tuple[str, list[str]]] = []
   for o in overrides:
     key = o.key_or_group
     if key in ("hydra.run.dir", "hydra.sweep.dir") and not o.is_sweep_override():
@@ -111,24 +126,29 @@ def check_overrides(args: list[str]):
       near = sorted(k for k in keys | set(GROUPS) if k.rpartition(".")[0] == parent and not k.endswith(".*"))
       raise UsageError(f"unknown key {key!r}; valid keys{' under ' + parent if parent else ''}: {', '.join(near)}")
     cases.append((o.input_line or f"{key}={','.join(values)}", values))
-  fixed = [line for line, values in cases if len(values) == 1]
-  first = [f"{line.split('=', 1)[0]}={values[0]}" for line, values in cases]
-  register()
-  GlobalHydra.instance().clear()
-  with initialize_config_dir(config_dir=CONF_DIR, version_base="1.3"):
-    for line, values in cases:
-      key = line.split("=", 1)[0].lstrip("+~")
-      for v in values:
-        try:
-          cfg = located(to_config(compose("config", searched + [f for f in fixed if f != line] + [f"{key}={v}"])), dirs)
-          validate(cfg)
-          resolve(cfg.device)
-          if cfg.resume:
-            from . import resume
+  return cases
 
-            resume.resolve(resume.load(cfg.resume, restartable=True), [o.input_line or "" for o in overrides], cfg.resume_force)
-        except Exception as e:
-          raise UsageError(_first_line(e)) from None
-    cfg = located(to_config(compose("config", searched + first)), dirs)
-  GlobalHydra.instance().clear()
-  return cfg
+
+def _composed(cases: list[tuple[str, list[str]]], searched: list[str], dirs: list[str], lines: list[str]) -> None:
+  """Composes every value of every case beside the command's fixed overrides and validates the config it
+  gives (types, ranges, device, a resume's allowed overrides): UsageError for the first that fails. Runs
+  inside Hydra's initialised config dir."""
+  from hydra import compose
+
+  from .config import to_config, validate
+  from .device import resolve
+
+  fixed = [line for line, values in cases if len(values) == 1]
+  for line, values in cases:
+    key = line.split("=", 1)[0].lstrip("+~")
+    for v in values:
+      try:
+        cfg = located(to_config(compose("config", searched + [f for f in fixed if f != line] + [f"{key}={v}"])), dirs)
+        validate(cfg)
+        resolve(cfg.device)
+        if cfg.resume:
+          from . import resume
+
+          resume.resolve(resume.load(cfg.resume, restartable=True), lines, cfg.resume_force)
+      except Exception as e:
+        raise UsageError(_first_line(e)) from None
