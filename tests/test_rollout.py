@@ -1,6 +1,8 @@
-"""Starting new episodes in some worlds while the others run on (how replications keep their own pace)."""
+"""Starting new episodes in some worlds while the others run on (how replications keep their own pace), and
+the launches a control step and a reset are made of."""
 
 import numpy as np
+import warp as wp
 from conftest import make_rollout, random_params
 
 
@@ -41,3 +43,24 @@ def test_start_restarts_only_the_marked_worlds():
   for field in ("returns", "lengths", "reasons", "term_sums", "obs_sum", "obs_sumsq", "obs_count"):
     np.testing.assert_array_equal(getattr(mixed, field)[restart], getattr(fresh, field)[restart], err_msg=field)
   assert r.done_worlds().all()
+
+
+def test_a_control_step_launches_five_kernels_of_its_own(monkeypatch):
+  """Besides MJWarp's substeps a control step is the policy's three launches, the outcome (observation,
+  reward, descriptors, termination in one) and the feet contacts; a reset is one launch beside MJWarp's."""
+  r = make_rollout("hopper", 2)
+  own: list[str] = []
+  launch = wp.launch
+
+  def counting(kernel, *args, **kwargs):
+    if kernel.module.name.startswith("warpevo."):
+      own.append(kernel.key)
+    return launch(kernel, *args, **kwargs)
+
+  monkeypatch.setattr(wp, "launch", counting)
+  with wp.ScopedDevice("cpu"):
+    r.step.run()
+    assert own == ["normalize_inputs", "hidden_layer", "output_layer", "outcome", "feet_contact"]
+    own.clear()
+    r.step.reset()
+  assert own == ["reset_worlds"]
