@@ -49,9 +49,21 @@ class ControlStep:
     # Called after every substep when set; only while launching eagerly (a host read cannot be captured):
     # tools/bench.py's solver case reads the solver's iterations there.
     self.after_substep: Callable[[], None] | None = None
-    # The kernels' constant vector arguments, built once rather than at every launch.
+    # The kernels' constant arguments, built once rather than at every launch.
     self.root_offset = wp.vec3(*layout.root_offset)
     self.target = wp.vec2(*env.target)
+    self.observation_model = [  # observation.observe_world's model group, leading the reset's and the outcome's
+      env.root_kind,
+      self.root_offset,
+      layout.z_initial,
+      self.target,
+      consts.joint_qposadr,
+      consts.joint_dofadr,
+      consts.joint_lower,
+      consts.joint_upper,
+      BEHAVIOUR_VALUE,
+      *layout.obs_bases,
+    ]
 
   def _launch(self, kernel, dim, inputs):
     wp.launch(kernel, dim=dim, inputs=inputs, device=self.device)
@@ -59,25 +71,15 @@ class ControlStep:
   def reset(self) -> None:
     """Starts an episode in the worlds marked in arrays.reset_mask (MJWarp's reset, the robot's initial
     state, the episode's sums zeroed, its first observation)."""
-    L, env = self.layout, self.env
     mjw.reset_data(self.m, self.d, reset=self.arrays.reset_mask)
     self._launch(
       reset.reset_worlds,
       self.nworld,
       [
-        env.root_kind,
-        self.root_offset,
-        L.z_initial,
-        self.target,
+        *self.observation_model,
         self.env_cfg.reset_noise,
         self.consts.qpos0,
-        self.consts.joint_qposadr,
         self.consts.park_qpos,
-        self.consts.joint_dofadr,
-        self.consts.joint_lower,
-        self.consts.joint_upper,
-        BEHAVIOUR_VALUE,
-        *L.obs_bases,
         self.arrays.reset_mask,
         self.arrays.reset_seed,
         self.arrays.active,
@@ -137,22 +139,13 @@ class ControlStep:
 
   def outcome(self) -> None:
     """Observes, rewards, describes and terminates every live world, then clears the feet contacts."""
-    L, env = self.layout, self.env
+    env = self.env
     self._launch(
       outcome.outcome,
       self.nworld,
       [
-        env.root_kind,
-        self.root_offset,
-        L.z_initial,
-        self.target,
-        L.dt,
-        self.consts.joint_qposadr,
-        self.consts.joint_dofadr,
-        self.consts.joint_lower,
-        self.consts.joint_upper,
-        BEHAVIOUR_VALUE,
-        *L.obs_bases,
+        *self.observation_model,
+        self.layout.dt,
         self.consts.term_kind,
         self.consts.term_angle,
         self.consts.weights,

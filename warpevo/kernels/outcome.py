@@ -13,23 +13,22 @@ from .termination import terminate
 
 @wp.kernel
 def outcome(
-  # Model:
+  # Model, observation (observation.observe_world's):
   root_kind: int,
   root_offset: wp.vec3,
   z_initial: float,
   target: wp.vec2,
-  dt: float,
   joint_qposadr: wp.array(dtype=int),
   joint_dofadr: wp.array(dtype=int),
   joint_lower: wp.array(dtype=float),
   joint_upper: wp.array(dtype=float),
-  # Model, observation:
   behaviour_value: float,
   torso_base: int,
   joints_base: int,
   feet_base: int,
   behaviour_base: int,
   # Model, reward:
+  dt: float,
   term_kind: wp.array(dtype=int),
   term_angle: wp.array(dtype=float),
   weights: wp.array2d(dtype=float),

@@ -17,16 +17,12 @@ from .torso import torso_pos
 
 @wp.kernel
 def reset_worlds(
-  # Model:
+  # Model, observation (observation.observe_world's):
   root_kind: int,
   root_offset: wp.vec3,
   z_initial: float,
   target: wp.vec2,
-  reset_noise: float,
-  qpos0: wp.array(dtype=float),
   joint_qposadr: wp.array(dtype=int),
-  park_qpos: wp.array(dtype=float),
-  # Model, observation:
   joint_dofadr: wp.array(dtype=int),
   joint_lower: wp.array(dtype=float),
   joint_upper: wp.array(dtype=float),
@@ -35,6 +31,10 @@ def reset_worlds(
   joints_base: int,
   feet_base: int,
   behaviour_base: int,
+  # Model, reset:
+  reset_noise: float,
+  qpos0: wp.array(dtype=float),
+  park_qpos: wp.array(dtype=float),
   # In:
   reset_in: wp.array(dtype=int),
   reset_seed_in: wp.array(dtype=int),
