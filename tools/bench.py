@@ -670,7 +670,7 @@ def option_error(a: argparse.Namespace) -> str | None:
   return None
 
 
-def main() -> None:
+def _parser() -> argparse.ArgumentParser:
   p = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
   p.add_argument("--case", choices=("throughput", "study", "steady", "streams", "solver", "ttf"), nargs="+", default=["throughput"])
   p.add_argument("--env", nargs="+", default=["hopper", "ant"], choices=("hopper", "ant"))
@@ -723,6 +723,11 @@ def main() -> None:
   p.add_argument("--steps", type=int, default=50, help="control steps per timed graph")
   p.add_argument("--repeats", type=int, default=3)
   p.add_argument("--device", default="auto")
+  return p
+
+
+def main() -> None:
+  p = _parser()
   a = p.parse_args()
   error = option_error(a)
   if error:
@@ -736,6 +741,11 @@ def main() -> None:
     except ValueError as e:
       p.error(str(e))
     return
+  _run_cases(a, p)
+
+
+def _run_cases(a: argparse.Namespace, p: argparse.ArgumentParser) -> None:
+  """Each case --case names, over the products of its options, in the order the cases are listed here."""
   device = resolve(a.device)
   print(f"# device {device} {wp.get_device(device).name}", flush=True)
   if "throughput" in a.case:
