@@ -13,9 +13,9 @@ from warpevo.config import EnvConfig, PhysicsConfig
 ROBOTS = ["hopper", "ant", "walker2d", "half_cheetah"]
 
 
-def model(name):
+def model(name, lights=True):
   variant = "progress" if name in ("walker2d", "half_cheetah") else "paper"
-  return physics.load_model(envs.spec(EnvConfig(name=name, reward_variant=variant)), PhysicsConfig())
+  return physics.load_model(envs.spec(EnvConfig(name=name, reward_variant=variant)), PhysicsConfig(), lights=lights)
 
 
 def test_masses_density_1000():
@@ -105,19 +105,15 @@ def test_mjwarp_cpu_matches_mujoco_c(name):
 ABSENT = int(mujoco.mjtDisableBit.mjDSBL_SPRING | mujoco.mjtDisableBit.mjDSBL_DAMPER | mujoco.mjtDisableBit.mjDSBL_FRICTIONLOSS)
 
 
-@pytest.mark.parametrize("name", ROBOTS)
-def test_absent_stages_are_disabled_with_the_same_physics(name):
-  """No robot has springs, dampers or friction loss, so load_model disables those stages: MJWarp launches
-  fewer kernels per step and lands on the same states, bit for bit, as with them enabled."""
-  m = model(name)
-  assert m.opt.disableflags & ABSENT == ABSENT
-  full = model(name)
-  full.opt.disableflags &= ~ABSENT
+def _stepped(models: list[mujoco.MjModel]) -> tuple[list, list[int]]:
+  """Each model's 4 worlds after 40 MJWarp steps under the same random controls from the same states, and
+  the launches of its first step."""
+  m = models[0]
   rng = np.random.default_rng(1)
   ctrls = rng.uniform(-1, 1, (40, 4, m.nu)).astype(np.float32)
   qpos = (m.qpos0 + rng.uniform(-0.1, 0.1, (4, m.nq))).astype(np.float32)
   states, launches = [], []
-  for mj in (m, full):
+  for mj in models:
     with wp.ScopedDevice("cpu"):
       mm = mjw.put_model(mj)
       nconmax, njmax = physics.contact_capacity(mj)
@@ -132,10 +128,35 @@ def test_absent_stages_are_disabled_with_the_same_physics(name):
         else:
           mjw.step(mm, d)
       states.append((d.qpos.numpy(), d.qvel.numpy()))
+  assert np.abs(states[0][0] - qpos).max() > 0.05  # it moved
+  return states, launches
+
+
+@pytest.mark.parametrize("name", ROBOTS)
+def test_absent_stages_are_disabled_with_the_same_physics(name):
+  """No robot has springs, dampers or friction loss, so load_model disables those stages: MJWarp launches
+  fewer kernels per step and lands on the same states, bit for bit, as with them enabled."""
+  m = model(name)
+  assert m.opt.disableflags & ABSENT == ABSENT
+  full = model(name)
+  full.opt.disableflags &= ~ABSENT
+  states, launches = _stepped([m, full])
   assert launches[0] < launches[1]
   for a, b in zip(*states, strict=True):
     np.testing.assert_array_equal(a, b)
-  assert np.abs(states[0][0] - qpos).max() > 0.05  # it moved
+
+
+@pytest.mark.parametrize("name", ROBOTS)
+def test_the_stepped_model_drops_the_lights_with_the_same_physics(name):
+  """The model MJWarp steps has no lights (rendering keeps them): one launch fewer per step, the same
+  states bit for bit."""
+  lit, dark = model(name), model(name, lights=False)
+  assert lit.nlight == 1 and dark.nlight == 0
+  assert (dark.nbody, dark.ngeom, dark.nq, dark.opt.disableflags) == (lit.nbody, lit.ngeom, lit.nq, lit.opt.disableflags)
+  states, launches = _stepped([dark, lit])
+  assert launches[0] == launches[1] - 1
+  for a, b in zip(*states, strict=True):
+    np.testing.assert_array_equal(a, b)
 
 
 def test_a_robot_with_damping_or_friction_loss_keeps_those_stages():

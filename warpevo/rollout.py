@@ -205,9 +205,10 @@ class Rollout:
     self.nconmax = ncon if nconmax is None else nconmax
     L, n = self.layout, nworld
     with wp.ScopedDevice(device):
-      self.m = mjw.put_model(self.mjm)
+      stepped = physics.load_model(env, physics_cfg, lights=False)  # self.mjm keeps them, for rendering
+      self.m = mjw.put_model(stepped)
       self.m.opt.warn_overflow = 0  # overflows are read per world from d.overflow, not printed
-      self.d = mjw.make_data(self.mjm, nworld=n, nconmax=self.nconmax, njmax=njmax)
+      self.d = mjw.make_data(stepped, nworld=n, nconmax=self.nconmax, njmax=njmax)
       ngated = np.full(ngroup, net.ngated) if group_ngated is None else np.asarray(group_ngated)
       if ngated.shape != (ngroup,):
         raise ValueError(f"group_ngated has shape {ngated.shape}; expected {(ngroup,)}")
