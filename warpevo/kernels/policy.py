@@ -63,31 +63,38 @@ def add4(
 
 
 @wp.func
-def input_dot(
-  start: float,
+def input_dots(
+  start_a: float,
+  start_b: float,
   params: wp.array2d(dtype=float),
-  row: int,
+  row_a: int,
+  row_b: int,
   obs_in: wp.array2d(dtype=float),
   norm_mean_in: wp.array2d(dtype=float),
   norm_std_in: wp.array2d(dtype=float),
   g: int,
   w: int,
-) -> float:
-  """start + Σ_i params[row + i, w]·x_i over the inputs x (normalized_input), added in index order."""
+) -> wp.vec2:
+  """(start_a + Σ_i params[row_a + i, w]·x_i, the same from start_b and row_b) over the inputs x
+  (normalized_input), each sum added in index order; each input is normalised once for both."""
   n = obs_in.shape[1]
-  s = float(start)
+  a = float(start_a)
+  b = float(start_b)
   i = int(0)
   while i + 4 <= n:
     x0 = normalized_input(obs_in, norm_mean_in, norm_std_in, g, w, i)
     x1 = normalized_input(obs_in, norm_mean_in, norm_std_in, g, w, i + 1)
     x2 = normalized_input(obs_in, norm_mean_in, norm_std_in, g, w, i + 2)
     x3 = normalized_input(obs_in, norm_mean_in, norm_std_in, g, w, i + 3)
-    s = add4(s, params, row + i, w, x0, x1, x2, x3)
+    a = add4(a, params, row_a + i, w, x0, x1, x2, x3)
+    b = add4(b, params, row_b + i, w, x0, x1, x2, x3)
     i += 4
   while i < n:
-    s += params[row + i, w] * normalized_input(obs_in, norm_mean_in, norm_std_in, g, w, i)
+    x = normalized_input(obs_in, norm_mean_in, norm_std_in, g, w, i)
+    a += params[row_a + i, w] * x
+    b += params[row_b + i, w] * x
     i += 1
-  return s
+  return wp.vec2(a, b)
 
 
 @wp.func
@@ -143,14 +150,16 @@ def hidden_layer(
   bias = nhidden * nin
   g = world_group_in[w]
   hi = j + half
-  n_hi = input_dot(params_in[bias + hi, w], params_in, hi * nin, obs_in, norm_mean_in, norm_std_in, g, w)
+  # Both units' sums in one pass over the inputs; for j = half (odd nhidden) the second is unit half again,
+  # which thread 0 owns, and is dropped.
+  n = input_dots(params_in[bias + hi, w], params_in[bias + j, w], params_in, hi * nin, j * nin, obs_in, norm_mean_in, norm_std_in, g, w)
+  n_hi, n_lo = n[0], n[1]
   ngated = ngated_in[g]
   if ngated > 0:
     hidden_out[hi, w] = 0.0
   else:
     hidden_out[hi, w] = wp.tanh(n_hi)
   if j < half:
-    n_lo = input_dot(params_in[bias + j, w], params_in, j * nin, obs_in, norm_mean_in, norm_std_in, g, w)
     a = wp.tanh(n_lo)
     if ngated > 0:
       a = 0.0
