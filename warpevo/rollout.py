@@ -196,7 +196,7 @@ class Rollout:
     self.env, self.env_cfg, self.net = env, env_cfg, net
     self.nworld, self.ngroup, self.device = nworld, ngroup, device
     self.rollout_cfg = rollout_cfg or RolloutConfig()
-    self.mjm = physics.load_model(env, physics_cfg)
+    self.mjm = physics.load_model(env, physics_cfg, lights=False)  # the model MJWarp steps; rendering loads its own
     self.layout = EnvLayout.read(env, self.mjm, physics_cfg.substeps)
     if net.nin != self.layout.nobs or net.nout != self.layout.nact:
       raise ValueError(f"network {net.nin}→{net.nout} does not fit {env.name} ({self.layout.nobs} obs, {self.layout.nact} actions)")
@@ -205,10 +205,9 @@ class Rollout:
     self.nconmax = ncon if nconmax is None else nconmax
     L, n = self.layout, nworld
     with wp.ScopedDevice(device):
-      stepped = physics.load_model(env, physics_cfg, lights=False)  # self.mjm keeps them, for rendering
-      self.m = mjw.put_model(stepped)
+      self.m = mjw.put_model(self.mjm)
       self.m.opt.warn_overflow = 0  # overflows are read per world from d.overflow, not printed
-      self.d = mjw.make_data(stepped, nworld=n, nconmax=self.nconmax, njmax=njmax)
+      self.d = mjw.make_data(self.mjm, nworld=n, nconmax=self.nconmax, njmax=njmax)
       ngated = np.full(ngroup, net.ngated) if group_ngated is None else np.asarray(group_ngated)
       if ngated.shape != (ngroup,):
         raise ValueError(f"group_ngated has shape {ngated.shape}; expected {(ngroup,)}")

@@ -108,7 +108,7 @@ def _episodes(seed: int, cfg: Config, env: EnvSpec, net: NetworkSpec, policy: tu
 def replay(run: str | RunRecord, out: str | None, device: str, episodes: int, draw: bool) -> dict:
   """Replays `run` (a log's path, or a record: a dataset's) for `episodes` episodes per behaviour on `device`;
   the result printed by main and written to ``replay.json`` in `out`, with the figures if `draw`."""
-  from warpevo import analysis, descriptors, envs
+  from warpevo import analysis, descriptors, envs, physics
   from warpevo.config import from_dict
   from warpevo.envs import BEHAVIOURS
   from warpevo.envs.layout import policy_network
@@ -146,9 +146,10 @@ def replay(run: str | RunRecord, out: str | None, device: str, episodes: int, dr
   outdir.mkdir(parents=True, exist_ok=True)
   heatmap(usage, outdir / "modularity.png")
   if draw:
+    lit = physics.load_model(env, cfg.physics)  # the rollout's model has no lights: MJWarp need not place them
     for b in range(BEHAVIOURS):
       w = int(np.flatnonzero(behaviour == b)[0])
-      render(r.mjm, traj.world(w)["qpos"], outdir / f"behaviour_{b + 1}.gif", outdir / f"behaviour_{b + 1}.png")
+      render(lit, traj.world(w)["qpos"], outdir / f"behaviour_{b + 1}.gif", outdir / f"behaviour_{b + 1}.png")
   (outdir / "replay.json").write_text(json.dumps(result, indent=2))
   result["out"] = str(outdir)
   return result
