@@ -45,8 +45,8 @@ def test_start_restarts_only_the_marked_worlds():
   assert r.done_worlds().all()
 
 
-def test_a_control_step_launches_four_kernels_of_its_own(monkeypatch):
-  """Besides MJWarp's substeps a control step is the policy's two launches, the outcome (observation,
+def test_a_control_step_launches_five_kernels_of_its_own(monkeypatch):
+  """Besides MJWarp's substeps a control step is the policy's three launches, the outcome (observation,
   reward, descriptors, termination in one) and the feet contacts; a reset is one launch beside MJWarp's."""
   r = make_rollout("hopper", 2)
   own: list[str] = []
@@ -60,7 +60,7 @@ def test_a_control_step_launches_four_kernels_of_its_own(monkeypatch):
   monkeypatch.setattr(wp, "launch", counting)
   with wp.ScopedDevice("cpu"):
     r.step.run()
-    assert own == ["hidden_layer", "output_layer", "outcome", "feet_contact"]
+    assert own == ["normalize_inputs", "hidden_layer", "output_layer", "outcome", "feet_contact"]
     own.clear()
     r.step.reset()
   assert own == ["reset_worlds"]

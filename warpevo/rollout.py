@@ -111,6 +111,7 @@ class DeviceArrays:
 
   params: wp.array = _array(("nparam", "nworld"), wp.float32, "a column per world: coalesced reads")
   obs: wp.array = _array(("nworld", "nobs"), wp.float32, "the observation the policy reads next")
+  x: wp.array = _array(("nobs", "nworld"), wp.float32, "the normalised, clipped inputs, a column per world")
   hidden: wp.array = _array(("nhidden", "nworld"), wp.float32, "hidden activations (gated units: gate × activation)")
   norm_mean: wp.array = _array(("ngroup", "nobs"), wp.float32, "each group's normaliser")
   norm_std: wp.array = _array(("ngroup", "nobs"), wp.float32)

@@ -105,22 +105,25 @@ class ControlStep:
   def policy(self) -> None:
     n, net, L, done = self.nworld, self.net, self.layout, self.arrays.done
     self._launch(
-      policy.hidden_layer,
-      (net.nhidden - net.nhidden // 2, n),
+      policy.normalize_inputs,
+      (L.nobs, n),
       [
-        self.arrays.ngated,
-        self.arrays.params,
         self.arrays.obs,
         self.arrays.norm_mean,
         self.arrays.norm_std,
         self.arrays.world_group,
         self.arrays.collect,
         done,
-        self.arrays.hidden,
+        self.arrays.x,
         self.arrays.obs_sum,
         self.arrays.obs_sumsq,
         self.arrays.obs_count,
       ],
+    )
+    self._launch(
+      policy.hidden_layer,
+      (net.nhidden - net.nhidden // 2, n),
+      [self.arrays.ngated, self.arrays.params, self.arrays.x, self.arrays.world_group, done, self.arrays.hidden],
     )
     self._launch(
       policy.output_layer,

@@ -5,19 +5,17 @@ Parameter layout (warpevo's; ``warpevo.network`` converts from the original's ge
 The device arrays hold one column per world, ``(nparam, nworld)``, so that neighbouring threads (worlds)
 read neighbouring addresses.
 
-Two launches, each one thread per (unit pair, world) or (unit, world), so no thread walks a whole
+Three launches, each one thread per (unit, world) or (unit pair, world), so no thread walks a whole
 parameter vector (with one thread per world the latency of ~2·nparam dependent loads dominated the control
 step). The world is the fastest launch index: neighbouring threads are neighbouring worlds and read
-neighbouring parameter columns. Dot products issue their loads four terms at a time (``add4``) so
+neighbouring parameter columns. Dot products issue their loads four terms at a time (``column_dot``) so
 that the loads' latencies overlap, and add the terms in index order, as the numpy reference does.
-``hidden_layer`` reads the inputs x = clip((obs − mean)/std, ±5) as its dot products need them, with the
-statistics of the world's group (its ES replication), rather than after a launch of their own; it computes
-n = W1·x + b1 for units j and j + nhidden/2 in one thread, then a = tanh(n) (standard, ``ngated == 0``)
-or, neuro-regulated, a_k = tanh(n_k)·logistic(n_{k+nhidden/2}) for k < ngated and 0 otherwise, ngated read
-per group (so networks of one shape, standard or gated in either split, share a batch); and it adds the raw
-observation to the normaliser's sums. ``output_layer`` y = W2·a + b2 plus optional Gaussian action noise,
-clipped to ±1 (the actuators' ctrl range) — a non-finite output is passed on as it is, for the termination
-to catch.
+``normalize_inputs`` x = clip((obs − mean)/std, ±5) with the statistics of the world's group (its ES
+replication), and the raw observation added to the normaliser's sums; ``hidden_layer`` n = W1·x + b1 for units j and j + nhidden/2 in one thread, then a = tanh(n)
+(standard, ``ngated == 0``) or, neuro-regulated, a_k = tanh(n_k)·logistic(n_{k+nhidden/2}) for k < ngated
+and 0 otherwise, ngated read per group (so networks of one shape, standard or gated in either split, share
+a batch); ``output_layer`` y = W2·a + b2 plus optional Gaussian action noise, clipped to ±1 (the actuators'
+ctrl range) — a non-finite output is passed on as it is, for the termination to catch.
 """
 
 import warp as wp
@@ -27,74 +25,37 @@ from .. import network
 INPUT_CLIP = wp.constant(network.INPUT_CLIP)
 
 
-@wp.func
-def normalized_input(
+@wp.kernel
+def normalize_inputs(
+  # In:
   obs_in: wp.array2d(dtype=float),
   norm_mean_in: wp.array2d(dtype=float),
   norm_std_in: wp.array2d(dtype=float),
-  g: int,
-  w: int,
-  i: int,
-) -> float:
-  """Input i of world w: its observation normalised by group g's statistics and clipped."""
-  return wp.clamp((obs_in[w, i] - norm_mean_in[g, i]) / norm_std_in[g, i], -INPUT_CLIP, INPUT_CLIP)
-
-
-@wp.func
-def add4(
-  start: float,
-  params: wp.array2d(dtype=float),
-  row: int,
-  w: int,
-  v0: float,
-  v1: float,
-  v2: float,
-  v3: float,
-) -> float:
-  """start + Σ_k params[row + k, w]·v_k for k = 0 … 3, added in order after all four loads are issued, so
-  one term's load latency does not wait on the last one's."""
-  p0, p1, p2, p3 = params[row, w], params[row + 1, w], params[row + 2, w], params[row + 3, w]
-  s = float(start)
-  s += p0 * v0
-  s += p1 * v1
-  s += p2 * v2
-  s += p3 * v3
-  return s
-
-
-@wp.func
-def input_dots(
-  start_a: float,
-  start_b: float,
-  params: wp.array2d(dtype=float),
-  row_a: int,
-  row_b: int,
-  obs_in: wp.array2d(dtype=float),
-  norm_mean_in: wp.array2d(dtype=float),
-  norm_std_in: wp.array2d(dtype=float),
-  g: int,
-  w: int,
-) -> wp.vec2:
-  """(start_a + Σ_i params[row_a + i, w]·x_i, the same from start_b and row_b) over the inputs x
-  (normalized_input), each sum added in index order; each input is normalised once for both."""
-  n = obs_in.shape[1]
-  a = float(start_a)
-  b = float(start_b)
-  i = int(0)
-  while i + 4 <= n:
-    x0 = normalized_input(obs_in, norm_mean_in, norm_std_in, g, w, i)
-    x1 = normalized_input(obs_in, norm_mean_in, norm_std_in, g, w, i + 1)
-    x2 = normalized_input(obs_in, norm_mean_in, norm_std_in, g, w, i + 2)
-    x3 = normalized_input(obs_in, norm_mean_in, norm_std_in, g, w, i + 3)
-    a = add4(a, params, row_a + i, w, x0, x1, x2, x3)
-    b = add4(b, params, row_b + i, w, x0, x1, x2, x3)
-    i += 4
-  while i < n:
-    x = normalized_input(obs_in, norm_mean_in, norm_std_in, g, w, i)
-    a += params[row_a + i, w] * x
-    b += params[row_b + i, w] * x
-    i += 1
-  return wp.vec2(a, b)
+  world_group_in: wp.array(dtype=int),
+  collect_in: wp.array(dtype=int),
+  done_in: wp.array(dtype=int),
+  # Out:
+  x_out: wp.array2d(dtype=float),
+  obs_sum_out: wp.array2d(dtype=wp.float64),
+  obs_sumsq_out: wp.array2d(dtype=wp.float64),
+  obs_count_out: wp.array(dtype=int),
+):
+  """obs_in (nworld, nin); norm_* (ngroup, nin); x_out (nin, nworld); obs_sum/sumsq_out (nworld, nin).
+  A collecting world also adds the raw observation it acts on to the sums the ES normaliser is updated
+  from (in the same launch, as both read the observation)."""
+  i, w = wp.tid()
+  if done_in[w] != 0:
+    return
+  g = world_group_in[w]
+  obs = obs_in[w, i]
+  x_out[i, w] = wp.clamp((obs - norm_mean_in[g, i]) / norm_std_in[g, i], -INPUT_CLIP, INPUT_CLIP)
+  if collect_in[w] == 0:
+    return
+  x = wp.float64(obs)
+  obs_sum_out[w, i] = obs_sum_out[w, i] + x
+  obs_sumsq_out[w, i] = obs_sumsq_out[w, i] + x * x
+  if i == 0:
+    obs_count_out[w] = obs_count_out[w] + 1
 
 
 @wp.func
@@ -105,12 +66,18 @@ def column_dot(
   vec: wp.array2d(dtype=float),
   w: int,
 ) -> float:
-  """start + Σ_i params[row + i, w]·vec[i, w] over vec's rows, added in index order."""
+  """start + Σ_i params[row + i, w]·vec[i, w] over vec's rows, added in index order; four terms' loads are
+  issued before their products are added, so one term's load latency does not wait on the last one's."""
   n = vec.shape[0]
   s = float(start)
   i = int(0)
   while i + 4 <= n:
-    s = add4(s, params, row + i, w, vec[i, w], vec[i + 1, w], vec[i + 2, w], vec[i + 3, w])
+    p0, p1, p2, p3 = params[row + i, w], params[row + i + 1, w], params[row + i + 2, w], params[row + i + 3, w]
+    v0, v1, v2, v3 = vec[i, w], vec[i + 1, w], vec[i + 2, w], vec[i + 3, w]
+    s += p0 * v0
+    s += p1 * v1
+    s += p2 * v2
+    s += p3 * v3
     i += 4
   while i < n:
     s += params[row + i, w] * vec[i, w]
@@ -124,56 +91,38 @@ def hidden_layer(
   ngated_in: wp.array(dtype=int),
   # In:
   params_in: wp.array2d(dtype=float),
-  obs_in: wp.array2d(dtype=float),
-  norm_mean_in: wp.array2d(dtype=float),
-  norm_std_in: wp.array2d(dtype=float),
+  x_in: wp.array2d(dtype=float),
   world_group_in: wp.array(dtype=int),
-  collect_in: wp.array(dtype=int),
   done_in: wp.array(dtype=int),
   # Out:
   hidden_out: wp.array2d(dtype=float),
-  obs_sum_out: wp.array2d(dtype=wp.float64),
-  obs_sumsq_out: wp.array2d(dtype=wp.float64),
-  obs_count_out: wp.array(dtype=int),
 ):
-  """ngated_in (ngroup,); params_in (nparam, nworld); obs_in (nworld, nin); norm_* (ngroup, nin);
-  hidden_out (nhidden, nworld); obs_sum/sumsq_out (nworld, nin). Thread j (of nhidden − nhidden/2)
-  computes unit j + nhidden/2 and, for j < nhidden/2, unit j, which it gates by the other. In a collecting
-  world the threads then add the raw observation to the normaliser's sums, thread j taking inputs j,
-  j + nthreads, …"""
+  """ngated_in (ngroup,); params_in (nparam, nworld); x_in (nin, nworld); hidden_out (nhidden, nworld).
+  Thread j (of nhidden − nhidden/2) computes unit j + nhidden/2 and, for j < nhidden/2, unit j, which it
+  gates by the other."""
   j, w = wp.tid()
   if done_in[w] != 0:
     return
-  nin = obs_in.shape[1]
+  nin = x_in.shape[0]
   nhidden = hidden_out.shape[0]
   half = nhidden / 2
   bias = nhidden * nin
-  g = world_group_in[w]
   hi = j + half
-  # Both units' sums in one pass over the inputs; for j = half (odd nhidden) the second is unit half again,
-  # which thread 0 owns, and is dropped.
-  n = input_dots(params_in[bias + hi, w], params_in[bias + j, w], params_in, hi * nin, j * nin, obs_in, norm_mean_in, norm_std_in, g, w)
-  n_hi, n_lo = n[0], n[1]
-  ngated = ngated_in[g]
+  n_hi = column_dot(params_in[bias + hi, w], params_in, hi * nin, x_in, w)
+  ngated = ngated_in[world_group_in[w]]
   if ngated > 0:
     hidden_out[hi, w] = 0.0
   else:
     hidden_out[hi, w] = wp.tanh(n_hi)
-  if j < half:
-    a = wp.tanh(n_lo)
-    if ngated > 0:
-      a = 0.0
-      if j < ngated:
-        a = wp.tanh(n_lo) / (1.0 + wp.exp(-n_hi))
-    hidden_out[j, w] = a
-  if collect_in[w] == 0:
+  if j >= half:
     return
-  for i in range(j, nin, nhidden - half):
-    x = wp.float64(obs_in[w, i])
-    obs_sum_out[w, i] = obs_sum_out[w, i] + x
-    obs_sumsq_out[w, i] = obs_sumsq_out[w, i] + x * x
-  if j == 0:
-    obs_count_out[w] = obs_count_out[w] + 1
+  n_lo = column_dot(params_in[bias + j, w], params_in, j * nin, x_in, w)
+  a = wp.tanh(n_lo)
+  if ngated > 0:
+    a = 0.0
+    if j < ngated:
+      a = wp.tanh(n_lo) / (1.0 + wp.exp(-n_hi))
+  hidden_out[j, w] = a
 
 
 @wp.kernel
