@@ -48,13 +48,11 @@ def load_model(env: EnvSpec, cfg: PhysicsConfig, lights: bool = True) -> mujoco.
   """The environment's MJCF with the configured integrator, solver and timestep applied. ``lights=False``
   for the model a rollout steps (warpevo.rollout): only rendering reads the lights, and MJWarp places every
   light in every world each substep, one launch of a control step's few hundred."""
-  if lights:
-    mjm = mujoco.MjModel.from_xml_path(str(env.mjcf))  # a path: the MJCF's own includes and meshes resolve
-  else:
-    spec = mujoco.MjSpec.from_file(str(env.mjcf))
+  spec = mujoco.MjSpec.from_file(str(env.mjcf))  # a path: the MJCF's own includes and meshes resolve
+  if not lights:
     for light in list(spec.lights):
       spec.delete(light)
-    mjm = spec.compile()
+  mjm = spec.compile()
   mjm.opt.timestep = cfg.timestep
   mjm.opt.integrator = _choice(INTEGRATORS, cfg.integrator, "physics.integrator")
   mjm.opt.solver = _choice(SOLVERS, cfg.solver, "physics.solver")
