@@ -50,13 +50,11 @@ class ControlStep:
     # tools/bench.py's solver case reads the solver's iterations there.
     self.after_substep: Callable[[], None] | None = None
     # The kernels' constant arguments, built once rather than at every launch.
-    self.root_offset = wp.vec3(*layout.root_offset)
-    self.target = wp.vec2(*env.target)
     self.observation_model = [  # observation.observe_world's model group, leading the reset's and the outcome's
       env.root_kind,
-      self.root_offset,
+      wp.vec3(*layout.root_offset),
       layout.z_initial,
-      self.target,
+      wp.vec2(*env.target),
       consts.joint_qposadr,
       consts.joint_dofadr,
       consts.joint_lower,
