@@ -96,6 +96,7 @@ def test_new_robots_train(robot, nobs, terms, tmp_path):
   run, last = _logged(tmp_path)
   assert run["nobs"] == nobs and list(last["term_sums"]) == terms
   assert run["config"]["env"]["robot"]["classes"]["commanded"] == ["forward", "backward"]
+  assert run["config"]["env"]["reward_variant"] == "progress_alive"  # the default: pybullet's alive bonus
 
 
 def test_a_robot_of_ones_own_trains_through_the_api(own, tmp_path):

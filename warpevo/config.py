@@ -85,8 +85,8 @@ class EnvConfig:
   """Which of the robot's rewards (a key of ``env.robot.rewards``). Hopper and Ant: paper (as the paper states
   them) or reference_code (as the study's code ran); the Hopper also, beyond the study, in_place: the paper's,
   behaviour 2 also paying displacement_weight per metre of the torso's distance from its start, every step.
-  walker2d: progress_alive (progress and pybullet's alive bonus of 1 a live step, its default) or progress
-  (progress alone); half_cheetah: progress (its default) or progress_alive."""
+  walker2d and half_cheetah: progress_alive (progress and pybullet's alive bonus of 1 a live step, their
+  default) or progress (progress alone)."""
   jump_weight: float = 2.0
   """Hopper behaviour 2: weight of |Δh|/dt (2.0 in the paper; the code used 1.0 for strategy 1 runs); a
   weight the robot's rewards name as ``jump_weight``."""

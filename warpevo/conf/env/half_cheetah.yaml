@@ -4,7 +4,7 @@
 # (|pitch| ≥ 1) or a thigh or shin touches the floor, as pybullet's HalfCheetah. docs/protocol.md, "More robots".
 env:
   name: half_cheetah
-  reward_variant: progress
+  reward_variant: progress_alive
   robot:
     mjcf: half_cheetah.xml
     root: planar
@@ -16,12 +16,12 @@ env:
       progress: {kind: progress}
       alive: {kind: alive}
     rewards:
-      progress:
-        - {progress: 1}
-        - {progress: -1}
-      progress_alive:  # pybullet's alive bonus beside the progress: 1 a live step (the Walker2d's default)
+      progress_alive:  # pybullet's alive bonus beside the progress: 1 a live step
         - {progress: 1, alive: 1}
         - {progress: -1, alive: 1}
+      progress:  # progress alone: fewer replications perform both commands (docs/study.md)
+        - {progress: 1}
+        - {progress: -1}
     classes:
       rule: axis
       commanded: [forward, backward]
