@@ -21,7 +21,7 @@ def log(tmp_path_factory):
 
   from warpevo.conf import CONF_DIR
   from warpevo.config import register
-  from warpevo.tools.train import run
+  from warpevo.job import run
 
   d = tmp_path_factory.mktemp("policy")
   register()

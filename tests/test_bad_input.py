@@ -8,10 +8,10 @@ import pytest
 from tools.bad_inputs import CASES
 from warpevo import rundir
 from warpevo.cli import check_overrides
+from warpevo.job import run
 from warpevo.log.reader import read
 from warpevo.log.writer import RunLog
 from warpevo.tools import carry, export, inspect_run, replay, report
-from warpevo.tools.train import run
 
 TOOLS = {
   "warpevo-inspect": inspect_run.main,

@@ -50,7 +50,7 @@ def test_solver_case_caps_the_solver_loop_and_compares_returns(tmp_path, capsys)
   the iterations run per substep; a single line-search iteration rarely converges, so more episodes hit
   that limit; each baseline reports no comparison, the others a paired comparison of the same episodes."""
   from warpevo.config import Config, EnvConfig, StrategyConfig
-  from warpevo.tools.train import run
+  from warpevo.job import run
 
   cfg = Config(env=EnvConfig(name="hopper", max_steps=25), strategy=StrategyConfig(name="paired"), replications=2, max_generations=2, device="cpu", quiet=True)
   cfg.es.pairs = 2

@@ -8,9 +8,9 @@ import shutil
 import pytest
 
 from warpevo import carry, resume
+from warpevo.job import run
 from warpevo.log.reader import read
 from warpevo.tools import carry as carry_tool
-from warpevo.tools.train import run
 
 ARGS = ["replications=2", "max_generations=4", "es.pairs=2", "env.max_steps=25", "checkpoint_every=2", "device=cpu", "quiet=true"]
 SEEDS = (1, 2)

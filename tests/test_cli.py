@@ -15,8 +15,8 @@ from tools.bench import ttf_config
 from warpevo.conf import CONF_DIR
 from warpevo.config import register
 from warpevo.envs import robot_of
+from warpevo.job import run
 from warpevo.log.reader import read
-from warpevo.tools.train import run
 
 TINY = ["max_generations=2", "es.pairs=2", "env.max_steps=20", "device=cpu", "quiet=true"]
 
@@ -142,15 +142,13 @@ def test_progress_eta_counts_only_this_process_pace():
   """A resumed run's ETA comes from the progress made since it resumed, not from steps logged before."""
   import time
 
-  from warpevo.config import Config
-  from warpevo.tools import train
+  from warpevo import progress
 
-  cfg = Config(budget_steps=1000)
   stats = {"steps": 600, "best_post_fitness": 1.0, "best_fitness": 2.0, "generation": 7, "failed": 0, "ls_limit": 0, "reasons": {}, "wall": {"generation": 0.5}}
-  line = train._progress([(None, stats)], cfg, time.perf_counter() - 10.0, 7, frac0=[0.5])
+  line = progress.line([(None, stats)], 1000, None, time.perf_counter() - 10.0, 7, frac0=[0.5])
   eta = float(line.rsplit("ETA", 1)[1].split()[0])
   assert 39 <= eta <= 41, line  # 10 s for 10% of the budget, 40% left
-  fresh = float(train._progress([(None, stats)], cfg, time.perf_counter() - 10.0, 7).rsplit("ETA", 1)[1].split()[0])
+  fresh = float(progress.line([(None, stats)], 1000, None, time.perf_counter() - 10.0, 7).rsplit("ETA", 1)[1].split()[0])
   assert 6 <= fresh <= 7.5  # 10 s for 60%: 6.7 s left
 
 
@@ -159,16 +157,14 @@ def test_progress_eta_is_the_slowest_replications():
   60% (40 s to go at 10% per 10 s), one at 90% (2.5 s): ETA 40 s, not the 10 s of their mean."""
   import time
 
-  from warpevo.config import Config
-  from warpevo.tools import train
+  from warpevo import progress
 
-  cfg = Config(budget_steps=1000)
   common = {"best_post_fitness": 1.0, "best_fitness": 2.0, "generation": 7, "failed": 0, "ls_limit": 0, "reasons": {}, "wall": {"generation": 0.5}}
   gen_stats = [(None, common | {"steps": 600}), (None, common | {"steps": 900})]
-  line = train._progress(gen_stats, cfg, time.perf_counter() - 10.0, 7, frac0=[0.5, 0.5])
+  line = progress.line(gen_stats, 1000, None, time.perf_counter() - 10.0, 7, frac0=[0.5, 0.5])
   assert 39 <= float(line.rsplit("ETA", 1)[1].split()[0]) <= 41, line
   done = [(None, common | {"steps": 1000}), (None, common | {"steps": 1200})]
-  assert train._progress(done, cfg, time.perf_counter() - 10.0, 7, frac0=[0.5, 0.5]).rsplit("ETA", 1)[1].split()[0] == "0"
+  assert progress.line(done, 1000, None, time.perf_counter() - 10.0, 7, frac0=[0.5, 0.5]).rsplit("ETA", 1)[1].split()[0] == "0"
 
 
 def test_together_notes_a_failed_job_and_finishes_the_others(tmp_path, monkeypatch, capsys):

@@ -9,9 +9,9 @@ from omegaconf import OmegaConf
 from warpevo import dataset
 from warpevo.conf import CONF_DIR
 from warpevo.config import register
+from warpevo.job import run
 from warpevo.policies import best_policy
 from warpevo.tools import behaviours, export, report
-from warpevo.tools.train import run
 
 
 @pytest.fixture(scope="module")

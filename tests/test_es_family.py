@@ -14,8 +14,8 @@ from warpevo.conf import CONF_DIR
 from warpevo.config import ESConfig, register
 from warpevo.es import ALGORITHMS, cmaes, pgpe, snes
 from warpevo.es.shaping import centered_ranks
+from warpevo.job import run
 from warpevo.log.reader import read
-from warpevo.tools.train import run
 
 RNG = np.random.default_rng(7)
 N, B = 3, 3  # parameters, pairs

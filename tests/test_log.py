@@ -17,11 +17,11 @@ from scipy import stats as sps
 from warpevo.analysis import behaviour_matrix, differentiation, separation
 from warpevo.conf import CONF_DIR
 from warpevo.config import register
+from warpevo.job import run
 from warpevo.log import arrays
 from warpevo.log.reader import read
 from warpevo.stats import Summary, compare
 from warpevo.tools import inspect_run, replay, report
-from warpevo.tools.train import run
 
 
 @pytest.fixture(scope="module")

@@ -14,9 +14,9 @@ import pytest
 
 from warpevo import resume
 from warpevo.cli import UsageError, check_overrides
+from warpevo.job import run
 from warpevo.log.arrays import decode
 from warpevo.log.reader import read
-from warpevo.tools.train import run
 
 ARGS = ["replications=2", "max_generations=7", "es.pairs=2", "env.max_steps=25", "checkpoint_every=1", "device=cpu", "quiet=true"]
 
@@ -225,7 +225,7 @@ def test_a_stop_after_a_replication_is_done_resumes_it_done(tmp_path):
 
   from warpevo.conf import CONF_DIR
   from warpevo.config import register
-  from warpevo.tools.train import Job, drive
+  from warpevo.job import Job, drive
 
   register()
   args = ["replications=3", "es.pairs=2", "env.max_steps=25", "budget_steps=3000", "checkpoint_every=100", "device=cpu", "quiet=true"]

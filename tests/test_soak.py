@@ -13,9 +13,9 @@ import pytest
 
 from warpevo import resume
 from warpevo.config import Config, EnvConfig, StrategyConfig
+from warpevo.job import run
 from warpevo.log.arrays import decode
 from warpevo.log.reader import read
-from warpevo.tools.train import run
 from warpevo.trainer import Trainer
 
 pytestmark = pytest.mark.slow

@@ -260,7 +260,7 @@ def test_hopper_learns_to_move_forward(sign, monkeypatch):
 def test_nonfinite_candidates_rank_last_and_are_counted(monkeypatch):
   """NaN parameters in one candidate per generation: the run completes, each generation counts exactly that
   episode as failed (non-finite), the candidate ranks last, and the progress line shows it."""
-  from warpevo.tools import train
+  from warpevo import progress
 
   ask = openai.ask
 
@@ -278,15 +278,17 @@ def test_nonfinite_candidates_rank_last_and_are_counted(monkeypatch):
     seen += [s for _, s in t.step()]
   assert [s["failed"] for s in seen] == [1, 1, 1] and [s["reasons"]["nonfinite"] for s in seen] == [1, 1, 1]
   assert all(np.isfinite(s["fitness_best"]) for s in seen) and np.isfinite(t.reps[0].state.best_post.fitness)
-  assert "failed episodes 1 (nonfinite 1, overflow 0)" in train._progress([(t.reps[0], seen[-1])], cfg, 0.0, seen[-1]["generation"])
+  assert "failed episodes 1 (nonfinite 1, overflow 0)" in progress.line(
+    [(t.reps[0], seen[-1])], cfg.budget_steps, cfg.max_generations, 0.0, seen[-1]["generation"]
+  )
 
 
 def test_generations_in_which_every_candidate_failed_take_no_step_and_stop_the_run(monkeypatch, tmp_path):
   """From the third generation every candidate's parameters are NaN: those generations take no ES step
   (Adam's step count stays 2, the log says es_step false and counts them), and the third in a row
   (max_failed_generations=3) stops the run with one line and a checkpoint to resume from."""
+  from warpevo import job
   from warpevo.log.reader import read
-  from warpevo.tools import train
 
   ask = openai.ask
 
@@ -299,8 +301,8 @@ def test_generations_in_which_every_candidate_failed_take_no_step_and_stop_the_r
   monkeypatch.setattr(openai, "ask", poisoned)
   cfg = small(max_failed_generations=3)
   cfg.max_generations, cfg.quiet = 10, True
-  with pytest.raises(train.TrainingFailed, match=r"^seed 1: no candidate's episodes ran without failing .* in 3 generations in a row; checkpointed"):
-    train.run(cfg, str(tmp_path))
+  with pytest.raises(job.TrainingFailed, match=r"^seed 1: no candidate's episodes ran without failing .* in 3 generations in a row; checkpointed"):
+    job.run(cfg, str(tmp_path))
   rec = read(str(tmp_path / "seed_1.mcap"))
   assert [g["es_step"] for g in rec.generations] == [True, True, False, False, False]
   assert [g["failed_in_a_row"] for g in rec.generations] == [0, 0, 1, 2, 3]
@@ -332,7 +334,7 @@ def test_line_search_limit_is_counted_not_printed(capfd):
   would print a warning from inside its kernels unless told not to)."""
   import ctypes
 
-  from warpevo.tools import train
+  from warpevo import progress
 
   cfg = small()
   cfg.physics.ls_iterations = 1
@@ -344,4 +346,6 @@ def test_line_search_limit_is_counted_not_printed(capfd):
   printed = capfd.readouterr()
   assert "linesearch" not in printed.out + printed.err
   assert all(0 < s["ls_limit"] <= t.reps[0].ntrain for s in seen)
-  assert f"line-search limit in {seen[-1]['ls_limit']} episodes" in train._progress([(t.reps[0], seen[-1])], cfg, 0.0, seen[-1]["generation"])
+  assert f"line-search limit in {seen[-1]['ls_limit']} episodes" in progress.line(
+    [(t.reps[0], seen[-1])], cfg.budget_steps, cfg.max_generations, 0.0, seen[-1]["generation"]
+  )

@@ -1,6 +1,6 @@
 """warpevo: neuroevolution of multi-behaviour robot controllers, batched in MuJoCo-Warp.
 
-``warpevo.train(overrides, out_dir)``: one run, as warpevo-train does it (warpevo/tools/train.py);
+``warpevo.train(overrides, out_dir)``: one run, as warpevo-train does it (warpevo/job.py);
 ``warpevo.Policy``: a trained controller in numpy (``Policy.load(path)``, ``act(obs, behaviour)``), see
 warpevo/policy.py.
 """
@@ -20,7 +20,7 @@ def __getattr__(name: str):
 
     return Policy
   if name == "train":
-    from .tools.train import train
+    from .job import train
 
     return train
   raise AttributeError(f"module 'warpevo' has no attribute {name!r}")

@@ -233,7 +233,7 @@ class Trainer:
 
 
 def turn(trainer: Trainer, record) -> None:
-  """The one step every loop over generations takes (Trainer.step, Runner.turn, warpevo.tools.train.drive):
+  """The one step every loop over generations takes (Trainer.step, Runner.turn, warpevo.job.drive):
   wait for the trainer's control steps, hand the generations completed in them to ``record(list of
   (replication, statistics))`` — to log and checkpoint them before the next start draws from the
   replications' RNGs — and start free slots and launch its next control steps."""
