@@ -1,5 +1,5 @@
-"""tools/bench.py: the launch counter counts what was launched, the throughput, solver and ttf cases run end
-to end, and --table tabulates saved ttf curves against hand-computed numbers."""
+"""tools/bench.py and its cases (tools/benchmarks/): the launch counter counts what was launched, the
+throughput, solver and ttf cases run end to end, and --table tabulates saved ttf curves against hand-computed numbers."""
 
 import json
 
@@ -9,6 +9,7 @@ import warp as wp
 from conftest import bench_metrics
 
 from tools import bench
+from tools.benchmarks import curves, solver, throughput, timing, ttf
 
 
 @wp.kernel
@@ -19,7 +20,7 @@ def _add_one(a: wp.array(dtype=float)):
 def test_counted_launches_counts_nonempty_launches_and_restores_warp():
   a = wp.zeros(3, dtype=float, device="cpu")
   original = wp.launch
-  with bench.counted_launches() as n:
+  with timing.counted_launches() as n:
     for _ in range(3):
       wp.launch(_add_one, dim=3, inputs=[a], device="cpu")
     wp.launch(_add_one, 0, inputs=[a], device="cpu")  # an empty launch runs nothing and is not counted
@@ -28,7 +29,7 @@ def test_counted_launches_counts_nonempty_launches_and_restores_warp():
 
 
 def test_throughput_case_reports_every_metric(capsys):
-  bench.throughput("hopper", 4, "cpu", steps=2, repeats=1)
+  throughput.throughput("hopper", 4, "cpu", steps=2, repeats=1)
   out = bench_metrics(capsys, "throughput.")
   for metric in (
     "ratio",
@@ -55,10 +56,10 @@ def test_solver_case_caps_the_solver_loop_and_compares_returns(tmp_path, capsys)
   cfg = Config(env=EnvConfig(name="hopper", max_steps=25), strategy=StrategyConfig(name="paired"), replications=2, max_generations=2, device="cpu", quiet=True)
   cfg.es.pairs = 2
   run(cfg, str(tmp_path))
-  bench.solver(str(tmp_path), [10, 1], episodes=2, device="cpu")
+  solver.solver(str(tmp_path), [10, 1], episodes=2, device="cpu")
   m = {k: float(v) for k, v in bench_metrics(capsys, "solver.").items()}
   assert m["solver.hopper.it1.solver_loop_iterations_per_substep"] <= 1 < m["solver.hopper.it10.solver_loop_iterations_per_substep"]
-  bench.solver(str(tmp_path), [10], episodes=2, device="cpu", ls_iterations=[40, 1])
+  solver.solver(str(tmp_path), [10], episodes=2, device="cpu", ls_iterations=[40, 1])
   m |= {k: float(v) for k, v in bench_metrics(capsys, "solver.").items()}
   assert m["solver.hopper.it10.ls_limit_fraction"] < m["solver.hopper.it10.ls1.ls_limit_fraction"] <= 1
   assert "solver.hopper.it10.wilcoxon_p" not in m
@@ -72,13 +73,13 @@ def test_ttf_case_trains_the_strategy_and_network_it_names(capsys):
   """Zero seconds after the compiling generation: one generation, the case named after the strategy,
   network, stepsize schedule, σ and seed, and a batch as wide as strategy 1's (3 individuals × 2 behaviours + 4
   post-evaluation episodes)."""
-  curves: dict = {}
+  saved: dict = {}
   setting = {"pairs": 1, "lr": 0.01, "strategy": "per_behaviour", "network": "gated", "sigma": 0.05, "seed": 3, "lr_decay": 0.9}
-  bench.time_to_fitness("hopper", [setting], 0.0, "cpu", [1e9], curves)
+  ttf.time_to_fitness("hopper", [setting], 0.0, "cpu", [1e9], saved)
   case = "ttf.hopper.per_behaviour.gated.pairs1.lr0.01.decay0.9.sigma0.05.seed3"
   out = bench_metrics(capsys, "ttf.")
   assert float(out[f"{case}.generations"]) == 1 and float(out[f"{case}.s_to_1e+09"]) == np.inf
-  run = curves[case]
+  run = saved[case]
   assert (run["strategy"], run["network"], run["lr_decay"], run["sigma"], run["seed"], run["worlds"]) == ("per_behaviour", "gated", 0.9, 0.05, 3, 10)
   (point,) = run["curve"]
   assert point[1] > 0 and len(point[3]) == 2 and np.all(np.isfinite(point[3]))
@@ -87,35 +88,35 @@ def test_ttf_case_trains_the_strategy_and_network_it_names(capsys):
 def test_ttf_batch_trains_each_seed_as_it_would_alone(capsys):
   """Seeds 1 and 2 side by side in one batch: each its own case and curve, whose generations (steps, best
   post-evaluation fitness, training returns per behaviour) equal those of seed 2 trained alone."""
-  curves: dict = {}
-  bench.time_to_fitness("hopper", [{"pairs": 1, "lr": 0.01, "batch": 2}], 2.0, "cpu", [1e9], curves)
-  bench.time_to_fitness("hopper", [{"pairs": 1, "lr": 0.01, "seed": 2}], 2.0, "cpu", [1e9], curves)
+  saved: dict = {}
+  ttf.time_to_fitness("hopper", [{"pairs": 1, "lr": 0.01, "batch": 2}], 2.0, "cpu", [1e9], saved)
+  ttf.time_to_fitness("hopper", [{"pairs": 1, "lr": 0.01, "seed": 2}], 2.0, "cpu", [1e9], saved)
   out = bench_metrics(capsys, "ttf.")
   assert {"ttf.hopper.pairs1.lr0.01.batch2.generations", "ttf.hopper.pairs1.lr0.01.batch2.seed2.generations"} <= set(out)
-  pair, alone = curves["ttf.hopper.pairs1.lr0.01.batch2.seed2"], curves["ttf.hopper.pairs1.lr0.01.seed2"]
-  assert (pair["batch"], pair["seed"], alone["batch"], curves["ttf.hopper.pairs1.lr0.01.batch2"]["seed"]) == (2, 2, 1, 1)
+  pair, alone = saved["ttf.hopper.pairs1.lr0.01.batch2.seed2"], saved["ttf.hopper.pairs1.lr0.01.seed2"]
+  assert (pair["batch"], pair["seed"], alone["batch"], saved["ttf.hopper.pairs1.lr0.01.batch2"]["seed"]) == (2, 2, 1, 1)
   assert pair["worlds"] == 2 * alone["worlds"]
   n = min(len(pair["curve"]), len(alone["curve"]))
   assert n >= 2
   assert [p[1:] for p in pair["curve"][:n]] == [p[1:] for p in alone["curve"][:n]]
-  assert [p[1:] for p in curves["ttf.hopper.pairs1.lr0.01.batch2"]["curve"][:n]] != [p[1:] for p in alone["curve"][:n]]  # seeds differ
+  assert [p[1:] for p in saved["ttf.hopper.pairs1.lr0.01.batch2"]["curve"][:n]] != [p[1:] for p in alone["curve"][:n]]  # seeds differ
 
 
 def test_ttf_settings_trained_together_each_train_as_alone(capsys):
   """OpenAI-ES and SNES side by side in one batch: each its own case, named after its ES, with SNES's own η_μ
   (conf/es/snes.yaml) kept over the options' lr, and the SNES replication's generations equal to SNES
   trained alone."""
-  settings = bench.ttf_settings([("openai", 0.01), ("snes", 0.01), ("snes", 0.5)], ("es", "lr"))
+  settings = ttf.ttf_settings([("openai", 0.01), ("snes", 0.01), ("snes", 0.5)], ("es", "lr"))
   assert settings == [{"es": "openai", "lr": 0.01}, {"es": "snes", "lr": 1.0}]
   settings = [{**s, "pairs": 1} for s in settings]
   joined: dict = {}
-  bench.time_to_fitness("hopper", settings, 2.0, "cpu", [1e9], joined)
+  ttf.time_to_fitness("hopper", settings, 2.0, "cpu", [1e9], joined)
   alone: dict = {}
-  bench.time_to_fitness("hopper", settings[1:], 2.0, "cpu", [1e9], alone)
+  ttf.time_to_fitness("hopper", settings[1:], 2.0, "cpu", [1e9], alone)
   assert {"ttf.hopper.pairs1.lr0.01.generations", "ttf.hopper.snes.pairs1.lr1.generations"} <= set(bench_metrics(capsys, "ttf."))
   openai, snes, snes_alone = joined["ttf.hopper.pairs1.lr0.01"], joined["ttf.hopper.snes.pairs1.lr1"], alone["ttf.hopper.snes.pairs1.lr1"]
   assert (openai["es"], snes["es"], snes["lr"], snes["worlds"]) == ("openai", "snes", 1.0, 2 * snes_alone["worlds"])
-  assert bench._ttf_setting(snes) == "snes, 1 pairs, lr 1, σ 0.02"
+  assert curves.setting_label(snes) == "snes, 1 pairs, lr 1, σ 0.02"
   n = min(len(snes["curve"]), len(snes_alone["curve"]))
   assert n >= 2
   assert [p[1:] for p in snes["curve"][:n]] == [p[1:] for p in snes_alone["curve"][:n]]
@@ -126,9 +127,9 @@ def test_leaves_fall_is_the_first_generation_from_which_behaviour_2_stays_above_
   def curve(b2):
     return [(0.0, 0, None, [0.0, r]) for r in b2]
 
-  assert bench.leaves_fall(curve([50, 80, 60, 75, 90]), 70) == 4
-  assert bench.leaves_fall(curve([80, 90]), 70) == 1
-  assert bench.leaves_fall(curve([80, 70]), 70) is None  # at the mark is still fallen
+  assert curves.leaves_fall(curve([50, 80, 60, 75, 90]), 70) == 4
+  assert curves.leaves_fall(curve([80, 90]), 70) == 1
+  assert curves.leaves_fall(curve([80, 70]), 70) is None  # at the mark is still fallen
 
 
 def _curves_file(path, runs: dict) -> str:
@@ -152,9 +153,9 @@ def _run(best: list, sigma: float, seed: int, b2: list | None = None) -> dict:
 def test_ttf_setting_names_what_differs_from_the_defaults():
   """A curve's setting names a stepsize schedule beside lr; curves saved before a key existed (no
   lr_decay, no rank_within) read as its default."""
-  assert bench._ttf_setting(_run([None], 0.02, 1)) == "4 pairs, lr 0.1, σ 0.02"
-  assert bench._ttf_setting({**_run([None], 0.1, 1), "lr_decay": 0.99}) == "4 pairs, lr 0.1·0.99^(t−1), σ 0.1"
-  assert bench._ttf_setting({**_run([None], 0.1, 1), "rank_within": "behaviour"}) == "ranks within behaviour, 4 pairs, lr 0.1, σ 0.1"
+  assert curves.setting_label(_run([None], 0.02, 1)) == "4 pairs, lr 0.1, σ 0.02"
+  assert curves.setting_label({**_run([None], 0.1, 1), "lr_decay": 0.99}) == "4 pairs, lr 0.1·0.99^(t−1), σ 0.1"
+  assert curves.setting_label({**_run([None], 0.1, 1), "rank_within": "behaviour"}) == "ranks within behaviour, 4 pairs, lr 0.1, σ 0.1"
 
 
 def test_ttf_table_tabulates_each_seed_and_compares_settings(tmp_path, capsys):
@@ -165,7 +166,7 @@ def test_ttf_table_tabulates_each_seed_and_compares_settings(tmp_path, capsys):
   low = {f"a{s}": _run([None, v, v + 1], 0.02, s, b2) for s, v, b2 in ((1, 10, [50, 80, 90]), (2, 20, [80, 60, 50]), (3, 30, None))}
   high = {f"b{s}": _run([None, v, v + 1][:n], 0.1, s) for s, v, n in ((1, 40, 3), (2, 50, 3), (3, 60, 2))}
   files = [_curves_file(tmp_path / "low.json", low), _curves_file(tmp_path / "high.json", high)]
-  lines = bench.ttf_table(files, [1, 2, 3], 70).splitlines()
+  lines = curves.ttf_table(files, [1, 2, 3], 70).splitlines()
   assert lines[0] == "| setting | seed 1 | seed 2 | seed 3 | mean (sd) |"
   a, b = "hopper, CPU: 4 pairs, lr 0.1, σ 0.02", "hopper, CPU: 4 pairs, lr 0.1, σ 0.1"
   assert f"| {a}: best post-evaluation at generation 1 | – | – | – |  |" in lines
@@ -185,7 +186,7 @@ def test_plot_colours_each_setting_once_with_its_seeds(tmp_path):
   with its worlds and seed count, and the PNG is written."""
   runs = {"a1": _run([None, 10], 0.02, 1), "a2": _run([None, 20], 0.02, 2), "b1": {**_run([None, 30], 0.1, 1), "worlds": 17}}
   png = tmp_path / "ttf.png"
-  labels = bench.plot_curves(_curves_file(tmp_path / "c.json", runs), str(png))
+  labels = curves.plot_curves(_curves_file(tmp_path / "c.json", runs), str(png))
   assert labels == ["4 pairs, lr 0.1, σ 0.02 (9 worlds, 2 seeds)", "4 pairs, lr 0.1, σ 0.1 (17 worlds, 1 seed)"]
   assert png.stat().st_size > 0
 

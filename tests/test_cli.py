@@ -11,7 +11,7 @@ from hydra import compose, initialize_config_dir
 from mcap.reader import NonSeekingReader
 from omegaconf import OmegaConf
 
-from tools.bench import ttf_config
+from tools.benchmarks.ttf import ttf_config
 from warpevo.conf import CONF_DIR
 from warpevo.config import register
 from warpevo.envs import robot_of

@@ -5,7 +5,7 @@ import numpy as np
 import pytest
 from conftest import bench_metrics, make_rollout, one_done_at_resume, random_params
 
-from tools import bench
+from tools.benchmarks import throughput
 from warpevo.config import Config, EnvConfig, StrategyConfig
 from warpevo.trainer import Runner, Trainer
 
@@ -101,7 +101,7 @@ def test_narrow_slot_on_cuda():
 
 def test_throughput_case_splits_the_control_step_into_launches_and_work(capsys):
   """On CUDA, as on the CPU (test_bench), the control step's launches with no work cost part of it."""
-  bench.throughput("hopper", 8, "cuda:0", steps=2, repeats=1)
+  throughput.throughput("hopper", 8, "cuda:0", steps=2, repeats=1)
   out = bench_metrics(capsys, "throughput.")
   assert 0 < float(out["throughput.hopper.n8.launch_share"]) < 1
   assert float(out["throughput.hopper.n8.noop_ms_per_control_step"]) > 0

@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 import warp as wp
 
-from tools import bench
+from tools.benchmarks import timing
 from warpevo import envs, physics
 from warpevo.config import EnvConfig, PhysicsConfig
 
@@ -122,7 +122,7 @@ def _stepped(models: list[mujoco.MjModel]) -> tuple[list, list[int]]:
       for i, c in enumerate(ctrls):
         d.ctrl.assign(c)
         if i == 0:
-          with bench.counted_launches() as n:
+          with timing.counted_launches() as n:
             mjw.step(mm, d)
           launches.append(n[0])
         else:
