@@ -47,7 +47,7 @@ def _choice(table: dict, value: str, what: str):
 def load_model(env: EnvSpec, cfg: PhysicsConfig, lights: bool = True) -> mujoco.MjModel:
   """The environment's MJCF with the configured integrator, solver and timestep applied. ``lights=False``
   for the model a rollout steps (warpevo.rollout): only rendering reads the lights, and MJWarp places every
-  light in every world each substep, one launch of a control step's few hundred."""
+  light in every world with one launch each substep."""
   spec = mujoco.MjSpec.from_file(str(env.mjcf))  # a path: the MJCF's own includes and meshes resolve
   if not lights:
     for light in list(spec.lights):

@@ -1,5 +1,5 @@
-"""A best policy's episode in the run log: its /rollout message and its bodies' poses on Foxglove's
-transforms channel, for warpevo-replay and Foxglove to show."""
+"""A best policy's episode in the run log: its /rollout message (a record's ``rollouts``,
+warpevo.log.reader) and its bodies' poses on Foxglove's transforms channel, for Foxglove to show."""
 
 from __future__ import annotations
 
@@ -15,10 +15,9 @@ def write_episode(log: RunLog, mjm, layout, max_steps: int, ep: dict, start_ns: 
   start_ns at the control rate, behaviour 2 after behaviour 1."""
   import mujoco
 
-  L = layout
   d = mujoco.MjData(mjm)
   torso = np.zeros((ep["length"], 6))
-  t0 = start_ns + ep["behaviour"] * int((max_steps * L.dt + 1.0) * 1e9)
+  t0 = start_ns + ep["behaviour"] * int((max_steps * layout.dt + 1.0) * 1e9)
   for i, q in enumerate(ep["qpos"]):
     d.qpos[:] = q
     mujoco.mj_kinematics(mjm, d)
@@ -30,7 +29,7 @@ def write_episode(log: RunLog, mjm, layout, max_steps: int, ep: dict, start_ns: 
       np.arcsin(np.clip(2 * (w * y - z * x), -1, 1)),
       np.arctan2(2 * (w * z + x * y), 1 - 2 * (y * y + z * z)),
     )
-    ns = t0 + int(round(i * L.dt * 1e9))
+    ns = t0 + int(round(i * layout.dt * 1e9))
     stamp = {"sec": ns // 1_000_000_000, "nsec": ns % 1_000_000_000}
     transforms = [
       {
@@ -51,9 +50,9 @@ def write_episode(log: RunLog, mjm, layout, max_steps: int, ep: dict, start_ns: 
       "length": ep["length"],
       "class": ep["class"],
       "descriptors": ep["descriptors"],
-      "dt": L.dt,
+      "dt": layout.dt,
       "torso": encode(torso),
-      "joints": encode(ep["qpos"][:, L.joint_qposadr]),
+      "joints": encode(ep["qpos"][:, layout.joint_qposadr]),
       "ctrl": encode(ep["ctrl"]),
     },
   )
